@@ -1,0 +1,15 @@
+//! The middle layer of sparta: algorithms as plain functions over plain data, and leaf behaviors
+//! that adapt them to the blackboard.
+//!
+//! This crate knows nothing of YAML or of bonsai-bt. A leaf declares its interface
+//! ([`leaf::LeafSpec`]: parameters, units, defaults, blackboard keys) so that the engine can
+//! check a tree before a robot moves and generate the leaf reference from the declarations.
+
+pub mod blackboard;
+pub mod leaf;
+pub mod leaves;
+pub mod status;
+
+pub use blackboard::{Blackboard, BlackboardLayout, Key, Value, ValueType};
+pub use leaf::{Args, Input, Leaf, LeafKind, LeafSpec, Literal, ParamDir, ParamSpec, Registry, TickCtx};
+pub use status::Status;

@@ -1,0 +1,1 @@
+//! Shared fixtures for the integration tests in this folder.
