@@ -12,6 +12,10 @@ use std::fmt::Write as _;
 use crate::blackboard::{Blackboard, Key, Value, ValueType};
 use crate::status::Status;
 
+/// Tolerance for comparing accumulated mission time against a duration: sums of tick lengths
+/// carry rounding error (ten ticks of 0.1 s add up to 0.9999999999999999 s).
+pub const TIME_EPSILON: f64 = 1e-9;
+
 /// What a leaf sees during one tick.
 pub struct TickCtx<'a> {
     /// The tree's blackboard.

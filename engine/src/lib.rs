@@ -1,5 +1,20 @@
 //! The top layer of sparta: YAML mission trees compiled to bonsai-bt behaviors, the tick loop
 //! (one tick = one Sensing-Integration-Decision cycle), tree tests, and the `sparta` command.
+//!
+//! This is the only crate that wires the others together: `drivers` knows nothing of trees,
+//! `behaviors` nothing of YAML.
 
+pub mod bench;
 pub mod diag;
+pub mod dot;
+pub mod expr;
+pub mod runtime;
+pub mod testing;
+mod internal;
+pub mod tree;
 pub mod yaml;
+
+/// The leaves every tree can use: the core set from `sparta-behaviors`.
+pub fn default_registry() -> sparta_behaviors::Registry {
+    sparta_behaviors::Registry::with_core()
+}

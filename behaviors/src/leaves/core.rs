@@ -200,7 +200,7 @@ impl Leaf for Wait {
         };
         // The first tick starts the wait; the time before it does not count.
         self.elapsed = if ctx.resumed { self.elapsed + ctx.dt } else { 0.0 };
-        if self.elapsed >= seconds {
+        if self.elapsed >= seconds - crate::leaf::TIME_EPSILON {
             self.elapsed = 0.0;
             Status::Success
         } else {
