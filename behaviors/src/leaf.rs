@@ -27,14 +27,14 @@ pub struct TickCtx<'a> {
     /// `true` when this leaf returned `Running` on its previous tick and was not halted since:
     /// the leaf is resuming work, not starting it.
     pub resumed: bool,
-    /// A short note the leaf may leave for the trace (e.g. why it failed).
-    pub note: Option<String>,
+    /// Where a leaf leaves a short note for the trace (e.g. why it failed); see [`TickCtx::say`].
+    pub note: &'a mut Option<String>,
 }
 
 impl TickCtx<'_> {
     /// Leave a note for the trace, typically the reason for a failure.
     pub fn say(&mut self, note: impl Into<String>) {
-        self.note = Some(note.into());
+        *self.note = Some(note.into());
     }
 }
 

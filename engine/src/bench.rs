@@ -13,19 +13,20 @@ use crate::tree;
 /// Leaves in the benchmark tree.
 pub const BENCH_LEAVES: usize = 1000;
 
-/// The benchmark tree: a reactive sequence of `n` leaves that succeed.
+/// The benchmark tree: a reactive sequence of `n - 1` conditions that hold and a last action
+/// that runs, so the tree never finishes and every tick re-checks every condition.
 pub fn reactive_sequence_yaml(n: usize) -> String {
     let mut s = String::from("trees:\n  main:\n    reactive_sequence:\n");
-    for _ in 0..n {
-        s.push_str("      - action: succeed\n");
+    for _ in 0..n.saturating_sub(1) {
+        s.push_str("      - condition: always\n");
     }
+    s.push_str("      - action: running\n");
     s
 }
 
-/// A mission whose root never finishes (so it can be ticked forever): `running` appended.
+/// The benchmark tree as a mission.
 pub fn engine_mission(n: usize) -> Mission {
-    let mut yaml = reactive_sequence_yaml(n - 1);
-    yaml.push_str("      - action: running\n");
+    let yaml = reactive_sequence_yaml(n);
     let program = tree::program_from_str(Path::new("bench.yaml"), &yaml, &crate::default_registry())
         .unwrap_or_else(|_| unreachable!("the benchmark tree is valid"));
     Mission::new(Arc::new(program)).unwrap_or_else(|_| unreachable!("core leaves build"))

@@ -217,8 +217,14 @@ mod tests {
     }
 
     #[test]
-    fn syntax_errors_are_reported() {
-        assert!(parse("x > ").is_err());
+    fn syntax_errors_are_reported_by_parse_or_by_the_trial() {
+        assert!(parse(")").is_err());
         assert!(parse("(x").is_err());
+        // evalexpr builds `x >` and `x y` and only refuses them when evaluating.
+        let mut layout = BlackboardLayout::new();
+        for text in ["x > ", "x y", "1 +"] {
+            let e = expr(text, &mut layout, &[("x", ValueType::Float), ("y", ValueType::Float)]);
+            assert!(e.trial(|k| layout.value_type(k)).is_err(), "{text}");
+        }
     }
 }

@@ -20,7 +20,7 @@ use std::sync::Arc;
 use bonsai_bt::{BT, Event, UpdateArgs};
 use sparta_behaviors::{Blackboard, Leaf, Status, TickCtx};
 
-use crate::tree::{LeafId, Program, ShapeKind};
+use crate::tree::{LeafId, Program, Recipe, ShapeKind};
 
 /// What happened during one tick.
 #[derive(Debug, Clone, Default)]
@@ -41,12 +41,48 @@ pub struct Trace {
     pub status: Option<Status>,
 }
 
+/// What stands behind a leaf id: a leaf, or an island's own bonsai tree (taken out while it
+/// ticks, so that its leaves — elsewhere in the table — can be ticked).
+enum Body {
+    Leaf(Box<dyn Leaf>),
+    Island(Option<Box<BT<LeafId, ()>>>),
+}
+
 struct LeafState {
-    leaf: Box<dyn Leaf>,
-    running: bool,
-    stamp: u64,
-    order: u32,
-    last: Status,
+    body: Body,
+    /// `tick << 2 | code`: the tick at which the leaf was last ticked and what it returned then
+    /// (`code` 1 success, 2 failure, 3 running; 0 once halted). One word, so the hot path makes
+    /// one store.
+    mark: u64,
+}
+
+const RUNNING_CODE: u64 = 3;
+
+#[inline]
+fn code(status: Status) -> u64 {
+    match status {
+        Status::Success => 1,
+        Status::Failure => 2,
+        Status::Running => RUNNING_CODE,
+    }
+}
+
+impl LeafState {
+    /// Returned running at its last tick and was not halted since.
+    #[inline]
+    fn running(&self) -> bool {
+        self.mark & 3 == RUNNING_CODE
+    }
+
+    #[inline]
+    fn stamp(&self) -> u64 {
+        self.mark >> 2
+    }
+
+    /// Whether it finished (succeeded or failed) at tick `tick`.
+    fn finished_at(&self, tick: u64) -> bool {
+        self.stamp() == tick && matches!(self.mark & 3, 1 | 2)
+    }
 }
 
 /// A running instance of a program.
@@ -59,6 +95,10 @@ pub struct Mission {
     now: f64,
     trace: Trace,
     running: Vec<LeafId>,
+    /// Leaves that returned running during the current tick (filled by the tick callback).
+    ran_running: Vec<LeafId>,
+    /// The note slot leaves write through `TickCtx::say`.
+    note: Option<String>,
     finished: Option<Status>,
 }
 
@@ -76,18 +116,19 @@ impl Mission {
         let mut leaves = Vec::with_capacity(program.leaves.len());
         for (i, slot) in program.leaves.iter().enumerate() {
             let id = LeafId(i as u32);
-            let leaf = match substitute(id, slot) {
-                Some(l) => l,
-                None => slot.recipe.build().map_err(|e| format!("{}: {e}", program.leaf_node(id).path))?,
+            let body = match (&slot.recipe, substitute(id, slot)) {
+                (_, Some(l)) => Body::Leaf(l),
+                (Recipe::Island(b), None) => Body::Island(Some(Box::new(BT::new((**b).clone(), ())))),
+                (r, None) => Body::Leaf(r.build().map_err(|e| format!("{}: {e}", program.leaf_node(id).path))?),
             };
-            leaves.push(LeafState { leaf, running: false, stamp: 0, order: 0, last: Status::Failure });
+            leaves.push(LeafState { body, mark: 0 });
         }
         let mut bb = Blackboard::new(program.layout.clone());
         for (k, v) in &program.initial {
             bb.set(*k, v.clone());
         }
         let bt = BT::new(program.behavior.clone(), ());
-        Ok(Self { program, bt, leaves, bb, tick_no: 0, now: 0.0, trace: Trace::default(), running: vec![], finished: None })
+        Ok(Self { program, bt, leaves, bb, tick_no: 0, now: 0.0, trace: Trace::default(), running: vec![], ran_running: vec![], note: None, finished: None })
     }
 
     /// The program this mission runs.
@@ -142,28 +183,16 @@ impl Mission {
         trace.halted.clear();
         trace.notes.clear();
         let event: Event = UpdateArgs { dt }.into();
-        let (leaves, bb, tick_no, now) = (&mut self.leaves, &mut self.bb, self.tick_no, self.now);
-        let mut order = 0u32;
-        let result = self.bt.tick(&event, &mut |args, _: &mut ()| {
-            let id = *args.action;
-            let state = &mut leaves[id.0 as usize];
-            let mut ctx = TickCtx { bb: &mut *bb, dt, now, resumed: state.running, note: None };
-            let status = state.leaf.tick(&mut ctx);
-            if let Some(note) = ctx.note.take() {
-                trace.notes.push((id, note));
-            }
-            order += 1;
-            state.running = status == Status::Running;
-            state.stamp = tick_no;
-            state.order = order;
-            state.last = status;
-            trace.ticked.push((id, status));
-            match status {
-                Status::Running => bonsai_bt::RUNNING,
-                Status::Success => (bonsai_bt::Status::Success, args.dt),
-                Status::Failure => (bonsai_bt::Status::Failure, args.dt),
-            }
-        });
+        self.ran_running.clear();
+        let mut env = Env {
+            leaves: &mut self.leaves,
+            ctx: TickCtx { bb: &mut self.bb, dt, now: self.now, resumed: false, note: &mut self.note },
+            trace: &mut self.trace,
+            ran_running: &mut self.ran_running,
+            stamp: self.tick_no << 2,
+            dt,
+        };
+        let result = self.bt.tick(&event, &mut |args, _: &mut ()| env.tick_leaf(*args.action));
         let status = match result {
             Some((bonsai_bt::Status::Success, _)) => Status::Success,
             Some((bonsai_bt::Status::Failure, _)) => Status::Failure,
@@ -182,25 +211,24 @@ impl Mission {
         let prev = std::mem::take(&mut self.running);
         for id in prev {
             let s = &self.leaves[id.0 as usize];
-            if s.running && s.stamp != self.tick_no {
+            if s.running() && s.stamp() != self.tick_no {
                 self.halt(id);
             }
         }
         // Rules 2 and 3: ran now, but something above it finished.
         let mut statuses: Option<Vec<Option<Status>>> = None;
-        for i in 0..self.trace.ticked.len() {
-            let (id, _) = self.trace.ticked[i];
+        for i in 0..self.ran_running.len() {
+            let id = self.ran_running[i];
             let s = &self.leaves[id.0 as usize];
-            if !s.running || self.running.contains(&id) {
+            if !s.running() || self.running.contains(&id) {
                 continue;
             }
-            let abandoned = root.is_done() || {
-                let slot = &self.program.leaves[id.0 as usize];
-                slot.under_race && {
-                    let st = statuses.get_or_insert_with(|| node_statuses(&self.program, &self.leaves, self.tick_no));
-                    race_finished_above(&self.program, st, slot.node)
-                }
-            };
+            let slot = &self.program.leaves[id.0 as usize];
+            if slot.stateless {
+                continue;
+            }
+            let abandoned = root.is_done()
+                || (slot.under_race && self.race_finished_above(slot.node, &mut statuses));
             if abandoned {
                 self.halt(id);
             } else {
@@ -209,11 +237,49 @@ impl Mission {
         }
     }
 
+    /// Whether a `parallel` or race (`timeout`, reactive node) above `node` finished at this tick.
+    /// A race that ticked `node`'s branch finishes only through a later sibling; when those are
+    /// leaves (a timeout's deadline; nothing after a reactive node's acting child) their own
+    /// result says it, so the whole tree's statuses are derived only when really needed.
+    fn race_finished_above(&self, mut node: usize, statuses: &mut Option<Vec<Option<Status>>>) -> bool {
+        let shape = &self.program.shape;
+        while let Some(p) = shape[node].parent {
+            let finished = match shape[p].kind {
+                ShapeKind::Race => {
+                    let later = shape[p].children.iter().skip_while(|&&c| c != node).skip(1);
+                    let mut any = false;
+                    for &c in later {
+                        any |= match shape[c].kind {
+                            ShapeKind::Leaf(l) => self.leaves[l.0 as usize].finished_at(self.tick_no),
+                            _ => self.statuses(statuses)[c].is_some_and(Status::is_done),
+                        };
+                    }
+                    any
+                }
+                ShapeKind::ParallelAll | ShapeKind::ParallelAny => self.statuses(statuses)[p].is_some_and(Status::is_done),
+                _ => false,
+            };
+            if finished {
+                return true;
+            }
+            node = p;
+        }
+        false
+    }
+
+    fn statuses<'s>(&self, cache: &'s mut Option<Vec<Option<Status>>>) -> &'s [Option<Status>] {
+        cache.get_or_insert_with(|| node_statuses(&self.program, &self.trace))
+    }
+
     fn halt(&mut self, id: LeafId) {
         let s = &mut self.leaves[id.0 as usize];
-        if s.running {
-            s.leaf.halt();
-            s.running = false;
+        if s.running() {
+            match &mut s.body {
+                Body::Leaf(leaf) => leaf.halt(),
+                // Its running leaves are halted by the same rules; the tree restarts when next ticked.
+                Body::Island(_) => {}
+            }
+            s.mark &= !3;
             self.trace.halted.push(id);
         }
     }
@@ -228,26 +294,80 @@ impl Mission {
 
     /// The status of every node of the program's shape at the last tick (`None`: not ticked).
     pub fn node_statuses(&self) -> Vec<Option<Status>> {
-        node_statuses(&self.program, &self.leaves, self.tick_no)
+        node_statuses(&self.program, &self.trace)
     }
 }
 
-fn race_finished_above(program: &Program, statuses: &[Option<Status>], mut node: usize) -> bool {
-    while let Some(p) = program.shape[node].parent {
-        if matches!(program.shape[p].kind, ShapeKind::ParallelAll | ShapeKind::ParallelAny | ShapeKind::Race)
-            && statuses[p].is_some_and(Status::is_done)
-        {
-            return true;
+
+/// Everything one tick needs, borrowed from the mission.
+struct Env<'a> {
+    leaves: &'a mut [LeafState],
+    ctx: TickCtx<'a>,
+    trace: &'a mut Trace,
+    ran_running: &'a mut Vec<LeafId>,
+    /// `tick << 2`, the high bits of every mark made at this tick.
+    stamp: u64,
+    dt: f64,
+}
+
+impl Env<'_> {
+    /// bonsai's action callback: tick leaf `id` and record what it did.
+    #[inline]
+    fn tick_leaf(&mut self, id: LeafId) -> (bonsai_bt::Status, f64) {
+        let i = id.0 as usize;
+        let resumed = self.leaves[i].running();
+        let status = match &mut self.leaves[i].body {
+            Body::Leaf(leaf) => {
+                self.ctx.resumed = resumed;
+                let status = leaf.tick(&mut self.ctx);
+                if self.ctx.note.is_some() {
+                    self.trace.notes.push((id, self.ctx.note.take().unwrap_or_default()));
+                }
+                status
+            }
+            Body::Island(tree) => {
+                let mut tree = tree.take().unwrap_or_else(|| unreachable!("an island cannot contain itself"));
+                let status = self.tick_island(&mut tree, resumed);
+                self.leaves[i].body = Body::Island(Some(tree));
+                status
+            }
+        };
+        self.leaves[i].mark = self.stamp | code(status);
+        if status == Status::Running {
+            self.ran_running.push(id);
         }
-        node = p;
+        self.trace.ticked.push((id, status));
+        match status {
+            Status::Running => bonsai_bt::RUNNING,
+            Status::Success => (bonsai_bt::Status::Success, self.dt),
+            Status::Failure => (bonsai_bt::Status::Failure, self.dt),
+        }
     }
-    false
+
+    /// Tick an island's tree; a fresh start (not resuming) begins it from scratch.
+    fn tick_island(&mut self, tree: &mut BT<LeafId, ()>, resumed: bool) -> Status {
+        if !resumed || tree.is_finished() {
+            tree.reset_bt();
+        }
+        let event: Event = UpdateArgs { dt: self.dt }.into();
+        match tree.tick(&event, &mut |args, _: &mut ()| self.tick_leaf(*args.action)) {
+            Some((bonsai_bt::Status::Success, _)) => Status::Success,
+            Some((bonsai_bt::Status::Failure, _)) => Status::Failure,
+            Some((bonsai_bt::Status::Running, _)) => Status::Running,
+            None => unreachable!("a finished island is reset before it is ticked"),
+        }
+    }
 }
 
 /// Statuses of every node at tick `tick_no`, derived bottom-up from the leaves' results with
 /// each composite's rule (the shape is in preorder, so children have larger indices).
-fn node_statuses(program: &Program, leaves: &[LeafState], tick_no: u64) -> Vec<Option<Status>> {
+fn node_statuses(program: &Program, trace: &Trace) -> Vec<Option<Status>> {
     let n = program.shape.len();
+    // Each leaf's last status at this tick, and its place in the tick order (from 1).
+    let mut leaf_last: Vec<Option<(Status, u32)>> = vec![None; program.leaves.len()];
+    for (i, (id, s)) in trace.ticked.iter().enumerate() {
+        leaf_last[id.0 as usize] = Some((*s, i as u32 + 1));
+    }
     let mut status: Vec<Option<Status>> = vec![None; n];
     let mut order: Vec<u32> = vec![0; n];
     for i in (0..n).rev() {
@@ -255,9 +375,15 @@ fn node_statuses(program: &Program, leaves: &[LeafState], tick_no: u64) -> Vec<O
         let kids = &node.children;
         let last = || kids.iter().filter(|&&c| status[c].is_some()).max_by_key(|&&c| order[c]).copied();
         let (s, o) = match node.kind {
-            ShapeKind::Leaf(id) => {
-                let l = &leaves[id.0 as usize];
-                if l.stamp == tick_no && tick_no > 0 { (Some(l.last), l.order) } else { (None, 0) }
+            _ if node.island.is_some() || matches!(node.kind, ShapeKind::Leaf(_)) => {
+                let id = match node.kind {
+                    ShapeKind::Leaf(id) => id,
+                    _ => node.island.unwrap_or(LeafId(0)),
+                };
+                match leaf_last[id.0 as usize] {
+                    Some((s, o)) => (Some(s), o),
+                    None => (None, 0),
+                }
             }
             _ => {
                 let o = kids.iter().map(|&c| order[c]).max().unwrap_or(0);

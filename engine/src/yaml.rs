@@ -207,6 +207,8 @@ fn options() -> serde_saphyr::Options {
     let mut opts = serde_saphyr::Options::default();
     opts.budget = Some(budget);
     opts.duplicate_keys = serde_saphyr::DuplicateKeyPolicy::Error;
+    // YAML 1.2 booleans only: `y`, `no`, `on` stay text (a key named `y` is common on robots).
+    opts.strict_booleans = true;
     opts.with_snippet = false;
     opts
 }
@@ -264,9 +266,43 @@ pub fn parse(path: &str, bytes: &[u8]) -> Result<(Source, Node), Diagnostic> {
         Ok(node) => Ok((source, node)),
         Err(e) => {
             let pos = e.location().map(|l| Pos::new(clamp(l.line()), clamp(l.column()))).unwrap_or(Pos::new(1, 1));
-            let message = one_line(&e.without_snippet().to_string());
-            Err(Diagnostic::at(&source, pos, message))
+            Err(Diagnostic::at(&source, pos, error_message(&e)))
         }
+    }
+}
+
+/// serde-saphyr's message in words for the person who wrote the file. Its own text is kept
+/// except where it is meant for programmers: budget breaches (a Rust debug value) and duplicate
+/// keys (advice about its options). Alias wrappers are looked through, so the message names the
+/// cause and is not cut inside their "(used at line …)" suffix by [`one_line`].
+fn error_message(e: &serde_saphyr::Error) -> String {
+    use serde_saphyr::Error as E;
+    let mut inner = e;
+    while let E::AliasError { error, .. } | E::WithSnippet { error, .. } = inner {
+        inner = error;
+    }
+    match inner {
+        E::Budget { breach, .. } => budget_message(breach),
+        E::DuplicateMappingKey { key: Some(k), .. } => format!("duplicate key `{k}`: a key may appear only once in a mapping"),
+        E::DuplicateMappingKey { key: None, .. } => "duplicate key: a key may appear only once in a mapping".to_owned(),
+        other => one_line(&other.to_string()),
+    }
+}
+
+/// Which of the limits set in [`options`] a file went past.
+fn budget_message(breach: &serde_saphyr::budget::BudgetBreach) -> String {
+    use serde_saphyr::budget::BudgetBreach as B;
+    match breach {
+        B::Depth { .. } => format!("nesting is deeper than {MAX_DEPTH} levels"),
+        B::Aliases { .. } => format!("more than {MAX_ALIASES} aliases (`*name`)"),
+        B::Anchors { .. } => format!("more than {MAX_ALIASES} anchors (`&name`)"),
+        B::Nodes { .. } | B::Events { .. } => format!("more than {MAX_NODES} values, counting what aliases expand to"),
+        B::RecordedAnchorEvents { .. } => format!("aliases expand to more than {MAX_NODES} values (an alias bomb?)"),
+        B::RecordedAnchorBytes { .. } => format!("aliases expand to more than {MAX_FILE_BYTES} bytes (an alias bomb?)"),
+        B::AliasAnchorRatio { .. } => "too many aliases for the anchors they name (an alias bomb?)".to_owned(),
+        B::ScalarBytes { .. } | B::InputBytes { .. } => format!("more than {MAX_FILE_BYTES} bytes (1 MiB) of text"),
+        B::Documents { .. } => "a file holds one YAML document, but this one has several (`---`)".to_owned(),
+        other => format!("the file is too large or too complex to read ({other:?})"),
     }
 }
 

@@ -13,9 +13,10 @@ trees:
   dock:
     description: Dock, as long as some energy is left.
     reactive_sequence:
-      - check: "energy > 0"
-      - name: approach
-        wait: 1.0
-      - name: latch
-        action: set
-        with: { key: docked, value: true }
+      - check: "energy > 0"            # re-checked at every tick
+      - sequence:
+          - name: approach
+            wait: 1.0
+          - name: latch
+            action: set
+            with: { key: docked, value: true }

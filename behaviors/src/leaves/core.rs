@@ -37,6 +37,41 @@ pub fn specs() -> Vec<LeafSpec> {
             factory: |_| Ok(Box::new(Constant(Status::Running))),
         },
         LeafSpec {
+            name: "always",
+            kind: LeafKind::Condition,
+            doc: "A condition that always holds. A placeholder while a tree is being written.",
+            params: &[],
+            reads: NO_KEYS,
+            writes: NO_KEYS,
+            factory: |_| Ok(Box::new(Constant(Status::Success))),
+        },
+        LeafSpec {
+            name: "never",
+            kind: LeafKind::Condition,
+            doc: "A condition that never holds.",
+            params: &[],
+            reads: NO_KEYS,
+            writes: NO_KEYS,
+            factory: |_| Ok(Box::new(Constant(Status::Failure))),
+        },
+        LeafSpec {
+            name: "is_true",
+            kind: LeafKind::Condition,
+            doc: "Holds when the boolean `value` (usually `{key}`) is true; fails when it is false or \
+                  not set.",
+            params: &[ParamSpec {
+                name: "value",
+                dir: ParamDir::In,
+                ty: ValueType::Bool,
+                unit: "",
+                default: None,
+                doc: "the flag to test",
+            }],
+            reads: NO_KEYS,
+            writes: NO_KEYS,
+            factory: |args| Ok(Box::new(IsTrue { value: args.input("value")? })),
+        },
+        LeafSpec {
             name: "set",
             kind: LeafKind::Action,
             doc: "Writes `value` to the blackboard key `key` and succeeds; fails if `value` is a \
@@ -134,6 +169,23 @@ impl Leaf for Constant {
     }
 }
 
+struct IsTrue {
+    value: Input,
+}
+
+impl Leaf for IsTrue {
+    fn tick(&mut self, ctx: &mut TickCtx<'_>) -> Status {
+        match self.value.get(ctx.bb) {
+            Some(Value::Bool(true)) => Status::Success,
+            Some(_) => Status::Failure,
+            None => {
+                ctx.say("`value` names a blackboard key that is not set");
+                Status::Failure
+            }
+        }
+    }
+}
+
 struct Set {
     key: Key,
     value: Input,
@@ -220,7 +272,8 @@ mod tests {
     use crate::leaf::{Args, Registry};
 
     fn ctx<'a>(bb: &'a mut Blackboard, dt: f64, resumed: bool) -> TickCtx<'a> {
-        TickCtx { bb, dt, now: 0.0, resumed, note: None }
+        // Tests do not read notes except where they build their own context.
+        TickCtx { bb, dt, now: 0.0, resumed, note: Box::leak(Box::new(None)) }
     }
 
     fn build(name: &str, args: &Args) -> Box<dyn Leaf> {
@@ -276,15 +329,16 @@ mod tests {
         let b = layout.declare("b", ValueType::Int).unwrap();
         let mut bb = Blackboard::new(layout);
         let set = Args::new().with_output("key", a).with_input("value", Input::Key(b));
-        let mut c = ctx(&mut bb, 0.0, false);
+        let mut note = None;
+        let mut c = TickCtx { bb: &mut bb, dt: 0.0, now: 0.0, resumed: false, note: &mut note };
         assert_eq!(build("set", &set).tick(&mut c), Status::Failure);
-        assert!(c.note.unwrap().contains("not set"));
+        assert!(note.unwrap().contains("not set"));
     }
 
     #[test]
     fn reference_lists_every_leaf_with_its_parameters() {
         let md = Registry::with_core().reference_markdown();
-        for name in ["succeed", "fail", "running", "set", "increment", "log", "wait"] {
+        for name in ["succeed", "fail", "running", "always", "never", "is_true", "set", "increment", "log", "wait"] {
             assert!(md.contains(&format!("### `{name}`")), "{name} missing");
         }
         assert!(md.contains("| `seconds` | in | float | s | required |"));

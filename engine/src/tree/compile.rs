@@ -4,7 +4,14 @@
 //!
 //! Lowering, node by node (bonsai's own `Wait` and `Timeout` keep their clocks inside bonsai's
 //! state, which a reactive parent rebuilds every tick; sparta keeps them in leaves instead):
-//! - `sequence`/`fallback` → `Sequence`/`Select`; `reactive_*` → the same with `.memory(false)`.
+//! - `sequence`/`fallback` → `Sequence`/`Select`.
+//! - `reactive_sequence`/`reactive_fallback` → `Sequence`/`Select` with `.memory(false)`. bonsai
+//!   rebuilds every child of a memoryless composite from scratch at each tick, which would make a
+//!   `sequence`, `while` or `retry` under a reactive parent forget its place. So each child that
+//!   keeps state (any composite but a reactive one) becomes an *island*: a hidden leaf that runs
+//!   the child as a bonsai tree of its own, whose state lives in the leaf and so survives the
+//!   rebuild. Running children keep their progress, as in BehaviorTree.CPP; finished ones start
+//!   afresh when ticked again.
 //! - `parallel` → `WhenAll` (policy all) or `WhenAny` (policy any).
 //! - `if` → `If` (a missing `else` fails); `invert` → `Invert`; `force_success` →
 //!   `AlwaysSucceed`; `force_failure` → `Invert(AlwaysSucceed)`.
@@ -177,6 +184,7 @@ impl Compiler<'_> {
     }
 
     fn new_node(&mut self, kind: ShapeKind, label: String, path: String, parent: Option<NodeId>, at: Option<At>) -> Option<NodeId> {
+        let island = None;
         if self.shape.len() >= MAX_NODES {
             if !self.too_big {
                 self.too_big = true;
@@ -186,7 +194,7 @@ impl Compiler<'_> {
             return None;
         }
         let id = self.shape.len();
-        self.shape.push(ShapeNode { kind, label, path, parent, children: vec![], at });
+        self.shape.push(ShapeNode { kind, label, path, parent, children: vec![], at, island });
         if let Some(p) = parent {
             self.shape[p].children.push(id);
         }
@@ -196,7 +204,8 @@ impl Compiler<'_> {
     fn add_leaf(&mut self, kind: &str, label: String, recipe: Recipe, writes: Vec<Key>, hidden: bool, path: String, parent: Option<NodeId>, at: Option<At>) -> Option<Behavior<LeafId>> {
         let id = LeafId(self.leaves.len() as u32);
         let node = self.new_node(ShapeKind::Leaf(id), label, path, parent, at)?;
-        self.leaves.push(LeafSlot { kind: kind.to_owned(), node, recipe, writes, hidden, under_race: false });
+        let stateless = hidden && matches!(recipe, Recipe::Constant(_));
+        self.leaves.push(LeafSlot { kind: kind.to_owned(), node, recipe, writes, hidden, under_race: false, stateless });
         Some(Behavior::Action(id))
     }
 
@@ -212,10 +221,16 @@ impl Compiler<'_> {
     /// Children with their path segments (name or kind; repeats get `#2`, `#3`, …).
     fn children(&mut self, children: &[ast::Node], scope: &Scope, parent: NodeId) -> Option<Vec<Behavior<LeafId>>> {
         let base = self.shape[parent].path.clone();
+        let parents = vec![parent; children.len()];
+        self.children_under(children, scope, &parents, &base)
+    }
+
+    /// Children, each under its own shape parent, with segments deduplicated across all of them.
+    fn children_under(&mut self, children: &[ast::Node], scope: &Scope, parents: &[NodeId], base: &str) -> Option<Vec<Behavior<LeafId>>> {
         let mut counts: HashMap<String, usize> = HashMap::new();
         let mut out = Vec::with_capacity(children.len());
         let mut ok = true;
-        for child in children {
+        for (child, &parent) in children.iter().zip(parents) {
             let seg = segment(child);
             let n = counts.entry(seg.clone()).or_insert(0);
             *n += 1;
@@ -228,21 +243,66 @@ impl Compiler<'_> {
         ok.then_some(out)
     }
 
+    /// `reactive_sequence` / `reactive_fallback`: bonsai's memoryless composite over children
+    /// that keep their state across ticks (see the module doc).
+    fn reactive(&mut self, select: bool, n: &ast::Node, children: &[ast::Node], scope: &Scope, parent: Option<NodeId>, path: String) -> Option<Behavior<LeafId>> {
+        let kind = if select { ShapeKind::Fallback { reactive: true } } else { ShapeKind::Sequence { reactive: true } };
+        let id = self.composite(kind, n.kind.keyword(), n, path, parent)?;
+        let base = self.shape[id].path.clone();
+        let mut counts: HashMap<String, usize> = HashMap::new();
+        let mut kids = Vec::with_capacity(children.len());
+        let mut ok = true;
+        for child in children {
+            let seg = segment(child);
+            let k = counts.entry(seg.clone()).or_insert(0);
+            *k += 1;
+            let seg = if *k == 1 { seg } else { format!("{seg}#{k}") };
+            let root = self.shape.len();
+            match self.node(child, scope, Some(id), format!("{base}/{seg}")) {
+                Some(b) if is_stateless(&b) => kids.push(b),
+                Some(b) => kids.push(self.island(b, root)),
+                None => ok = false,
+            }
+        }
+        if !ok {
+            return None;
+        }
+        let b = if select { Behavior::Select(kids) } else { Behavior::Sequence(kids) };
+        Some(b.memory(false))
+    }
+
+    /// Wrap the compiled subtree `b` (whose shape root is `root`) into an island: a hidden leaf
+    /// that runs `b` as a bonsai tree of its own, so that a memoryless parent cannot rebuild it.
+    fn island(&mut self, b: Behavior<LeafId>, root: NodeId) -> Behavior<LeafId> {
+        let id = LeafId(self.leaves.len() as u32);
+        self.leaves.push(LeafSlot {
+            kind: format!("island:{}", self.shape[root].label),
+            node: root,
+            recipe: Recipe::Island(Arc::new(b)),
+            writes: vec![],
+            hidden: true,
+            under_race: false,
+            stateless: false,
+        });
+        self.shape[root].island = Some(id);
+        Behavior::Action(id)
+    }
+
     fn composite(&mut self, kind: ShapeKind, word: &str, n: &ast::Node, path: String, parent: Option<NodeId>) -> Option<NodeId> {
         self.new_node(kind, word.to_owned(), path, parent, Some(n.at))
     }
 
     fn node(&mut self, n: &ast::Node, scope: &Scope, parent: Option<NodeId>, path: String) -> Option<Behavior<LeafId>> {
         match &n.kind {
-            NodeKind::Sequence { reactive, children } => {
-                let id = self.composite(ShapeKind::Sequence { reactive: *reactive }, n.kind.keyword(), n, path, parent)?;
-                let kids = self.children(children, scope, id)?;
-                Some(Behavior::Sequence(kids).memory(!reactive))
+            NodeKind::Sequence { reactive: true, children } => self.reactive(false, n, children, scope, parent, path),
+            NodeKind::Fallback { reactive: true, children } => self.reactive(true, n, children, scope, parent, path),
+            NodeKind::Sequence { reactive: false, children } => {
+                let id = self.composite(ShapeKind::Sequence { reactive: false }, n.kind.keyword(), n, path, parent)?;
+                Some(Behavior::Sequence(self.children(children, scope, id)?))
             }
-            NodeKind::Fallback { reactive, children } => {
-                let id = self.composite(ShapeKind::Fallback { reactive: *reactive }, n.kind.keyword(), n, path, parent)?;
-                let kids = self.children(children, scope, id)?;
-                Some(Behavior::Select(kids).memory(!reactive))
+            NodeKind::Fallback { reactive: false, children } => {
+                let id = self.composite(ShapeKind::Fallback { reactive: false }, n.kind.keyword(), n, path, parent)?;
+                Some(Behavior::Select(self.children(children, scope, id)?))
             }
             NodeKind::Parallel { policy, children } => {
                 let (kind, label) = match policy {
@@ -580,6 +640,17 @@ impl Compiler<'_> {
         let b = self.def_body(def, &inner, parent, path);
         self.call_stack.pop();
         b
+    }
+}
+
+/// Whether a compiled subtree keeps no state of its own across ticks (a leaf, a reactive
+/// composite, or inversions of those), so a memoryless parent may rebuild it freely.
+fn is_stateless(b: &Behavior<LeafId>) -> bool {
+    match b {
+        Behavior::Action(_) => true,
+        Behavior::Invert(c) | Behavior::AlwaysSucceed(c) => is_stateless(c),
+        Behavior::MemorylessSequence(_) | Behavior::MemorylessSelector(_) => true,
+        _ => false,
     }
 }
 

@@ -45,6 +45,9 @@ pub struct ShapeNode {
     pub parent: Option<NodeId>,
     pub children: Vec<NodeId>,
     pub at: Option<At>,
+    /// Set when this subtree runs as an island (its own bonsai tree behind a hidden leaf, so that
+    /// a reactive parent cannot rebuild its state): the island's leaf.
+    pub island: Option<LeafId>,
 }
 
 /// How to build a fresh instance of a leaf.
@@ -62,6 +65,9 @@ pub enum Recipe {
     Yield,
     /// Always returns this status (`wait: forever`, a missing `else`).
     Constant(Status),
+    /// A subtree run as a bonsai tree of its own (see `ShapeNode::island`). The runtime ticks
+    /// the tree itself; the leaf built here only stands in the table.
+    Island(Arc<Behavior<LeafId>>),
 }
 
 impl Recipe {
@@ -74,6 +80,7 @@ impl Recipe {
             Recipe::Deadline(s) => Box::new(crate::internal::Deadline::new(*s)),
             Recipe::Yield => Box::new(crate::internal::Yield::default()),
             Recipe::Constant(s) => Box::new(crate::internal::Constant(*s)),
+            Recipe::Island(_) => Box::new(crate::internal::Constant(Status::Failure)),
         })
     }
 }
@@ -90,8 +97,10 @@ pub struct LeafSlot {
     /// Internal plumbing the author did not write (yield, deadline, guard of `repeat: forever`);
     /// never matched by substitutions.
     pub hidden: bool,
-    /// Whether a `parallel` or `timeout` above it may finish while it runs.
+    /// Whether a `parallel`, `timeout` or reactive node above it may finish while it runs.
     pub under_race: bool,
+    /// Internal and stateless (a constant): halting it would mean nothing, so it is not tracked.
+    pub stateless: bool,
 }
 
 /// A tree ready to run.
