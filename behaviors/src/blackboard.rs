@@ -268,10 +268,7 @@ impl Blackboard {
 
     /// Every set key with its value, in key order.
     pub fn entries(&self) -> impl Iterator<Item = (&str, &Value)> {
-        self.layout
-            .names()
-            .zip(&self.values)
-            .filter_map(|(n, v)| v.as_ref().map(|v| (n, v)))
+        self.layout.names().zip(&self.values).filter_map(|(n, v)| v.as_ref().map(|v| (n, v)))
     }
 }
 

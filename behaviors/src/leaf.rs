@@ -50,6 +50,12 @@ pub trait Leaf: Send {
 
     /// Stop and reset after being abandoned while running.
     fn halt(&mut self) {}
+
+    /// `Some(status)` for a leaf that has no state and always answers `status`: the engine then
+    /// answers for it without calling it (as bonsai-bt users match constant actions inline).
+    fn constant(&self) -> Option<Status> {
+        None
+    }
 }
 
 /// Whether a leaf acts or only checks.
@@ -287,7 +293,8 @@ impl Registry {
                         Some(l) => format!("`{}`", l.to_value()),
                     };
                     let unit = if p.unit.is_empty() { "—" } else { p.unit };
-                    let _ = writeln!(out, "| `{}` | {dir} | {} | {unit} | {default} | {} |", p.name, p.ty, p.doc);
+                    let _ =
+                        writeln!(out, "| `{}` | {dir} | {} | {unit} | {default} | {} |", p.name, p.ty, p.doc);
                 }
                 out.push('\n');
             }

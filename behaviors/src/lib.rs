@@ -11,5 +11,8 @@ pub mod leaves;
 pub mod status;
 
 pub use blackboard::{Blackboard, BlackboardLayout, Key, Value, ValueType};
-pub use leaf::{Args, Input, KeySpec, Leaf, LeafFactory, LeafKind, LeafSpec, Literal, ParamDir, ParamSpec, Registry, TickCtx};
+pub use leaf::{
+    Args, Input, KeySpec, Leaf, LeafFactory, LeafKind, LeafSpec, Literal, ParamDir, ParamSpec, Registry,
+    TickCtx,
+};
 pub use status::Status;

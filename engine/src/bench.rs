@@ -7,27 +7,54 @@ use std::time::Instant;
 
 use bonsai_bt::{Action, BT, Behavior, Event, UpdateArgs};
 
+use sparta_behaviors::{Leaf, LeafKind, LeafSpec, Registry, Status, TickCtx};
+
 use crate::runtime::Mission;
 use crate::tree;
 
 /// Leaves in the benchmark tree.
 pub const BENCH_LEAVES: usize = 1000;
 
-/// The benchmark tree: a reactive sequence of `n - 1` conditions that hold and a last action
-/// that runs, so the tree never finishes and every tick re-checks every condition.
-pub fn reactive_sequence_yaml(n: usize) -> String {
+/// The benchmark tree: a reactive sequence of `n - 1` conditions `condition` that hold and a
+/// last action that runs, so the tree never finishes and every tick re-checks every condition.
+pub fn reactive_sequence_yaml(n: usize, condition: &str) -> String {
     let mut s = String::from("trees:\n  main:\n    reactive_sequence:\n");
     for _ in 0..n.saturating_sub(1) {
-        s.push_str("      - condition: always\n");
+        s.push_str(&format!("      - condition: {condition}\n"));
     }
     s.push_str("      - action: running\n");
     s
 }
 
-/// The benchmark tree as a mission.
-pub fn engine_mission(n: usize) -> Mission {
-    let yaml = reactive_sequence_yaml(n);
-    let program = tree::program_from_str(Path::new("bench.yaml"), &yaml, &crate::default_registry())
+/// A condition that holds, dispatched like any user leaf (a virtual call per tick), unlike the
+/// core `always`, which declares itself constant and is answered without a call.
+struct Holds;
+
+impl Leaf for Holds {
+    fn tick(&mut self, _ctx: &mut TickCtx<'_>) -> Status {
+        Status::Success
+    }
+}
+
+fn bench_registry() -> Registry {
+    let mut r = crate::default_registry();
+    r.register(LeafSpec {
+        name: "bench_holds",
+        kind: LeafKind::Condition,
+        doc: "Benchmark only: holds, through a virtual call.",
+        params: &[],
+        reads: &[],
+        writes: &[],
+        factory: |_| Ok(Box::new(Holds)),
+    });
+    r
+}
+
+/// The benchmark tree as a mission, with `condition` as its conditions (`always` or
+/// `bench_holds`).
+pub fn engine_mission(n: usize, condition: &str) -> Mission {
+    let yaml = reactive_sequence_yaml(n, condition);
+    let program = tree::program_from_str(Path::new("bench.yaml"), &yaml, &bench_registry())
         .unwrap_or_else(|_| unreachable!("the benchmark tree is valid"));
     Mission::new(Arc::new(program)).unwrap_or_else(|_| unreachable!("core leaves build"))
 }
@@ -70,24 +97,29 @@ pub fn median_ns(samples: usize, batch: usize, mut f: impl FnMut()) -> f64 {
 pub struct BenchReport {
     pub tick_ns_per_node: f64,
     pub bonsai_tick_ns_per_node: f64,
+    /// The same tree with conditions that are called through `dyn Leaf` (as user leaves are).
+    pub dyn_leaf_tick_ns_per_node: f64,
     pub nodes: usize,
     pub samples: usize,
 }
 
 /// Run the tick benchmarks: the engine and raw bonsai on the same 1000-leaf reactive sequence
-/// (its last leaf runs, so neither tree finishes), interleaved so both see the same machine.
+/// (its last leaf runs, so neither tree finishes), interleaved so all see the same machine.
 pub fn run(samples: usize) -> BenchReport {
     let n = BENCH_LEAVES;
-    let mut mission = engine_mission(n);
+    let mut mission = engine_mission(n, "always");
+    let mut dyn_mission = engine_mission(n, "bench_holds");
     let (mut bt, last) = bonsai_running_tree(n);
     let batch = 200;
-    let mut engine = vec![];
-    let mut raw = vec![];
+    let (mut engine, mut dynamic, mut raw) = (vec![], vec![], vec![]);
     for _ in 0..samples {
         engine.push(median_ns(1, batch, || {
             mission.tick(0.1);
         }));
         raw.push(median_ns(1, batch, || bonsai_running_tick(&mut bt, last)));
+        dynamic.push(median_ns(1, batch, || {
+            dyn_mission.tick(0.1);
+        }));
     }
     let med = |v: &mut Vec<f64>| {
         v.sort_by(f64::total_cmp);
@@ -96,6 +128,7 @@ pub fn run(samples: usize) -> BenchReport {
     BenchReport {
         tick_ns_per_node: med(&mut engine) / n as f64,
         bonsai_tick_ns_per_node: med(&mut raw) / n as f64,
+        dyn_leaf_tick_ns_per_node: med(&mut dynamic) / n as f64,
         nodes: n,
         samples,
     }

@@ -24,7 +24,8 @@ pub struct Expr {
 
 /// Parse `text`; returns the expression and the names of its variables (in order, unique).
 pub fn parse(text: &str) -> Result<(evalexpr::Node, Vec<String>), String> {
-    let tree = evalexpr::build_operator_tree(text).map_err(|e| format!("cannot parse expression `{text}`: {e}"))?;
+    let tree =
+        evalexpr::build_operator_tree(text).map_err(|e| format!("cannot parse expression `{text}`: {e}"))?;
     let mut names: Vec<String> = vec![];
     for v in tree.iter_variable_identifiers() {
         if !names.iter().any(|n| n == v) {
@@ -56,17 +57,27 @@ impl Expr {
             .collect::<Vec<_>>();
         match self.tree.eval_with_context(&Vars(&values)) {
             Ok(EValue::Boolean(_)) => Ok(()),
-            Ok(other) => Err(format!(
-                "`{}` must be true or false, but gives {}",
-                self.text,
-                describe(&other)
-            )),
+            Ok(other) => {
+                Err(format!("`{}` must be true or false, but gives {}", self.text, describe(&other)))
+            }
             // Arithmetic on placeholder zeros may divide by zero; that is not a type error.
             Err(EvalexprError::DivisionError { .. } | EvalexprError::ModulationError { .. }) => Ok(()),
             Err(EvalexprError::ContextNotMutable) => {
                 Err(format!("`{}` assigns a value; a check may only read the blackboard", self.text))
             }
-            Err(e) => Err(format!("`{}` cannot be evaluated: {e}", self.text)),
+            Err(e) => {
+                let types: Vec<String> = self
+                    .vars
+                    .iter()
+                    .map(|(n, src)| match src {
+                        VarSource::Const(v) => format!("{n}: {}", v.value_type()),
+                        VarSource::Key(k) => format!("{n}: {}", type_of(*k)),
+                    })
+                    .collect();
+                let types =
+                    if types.is_empty() { String::new() } else { format!(" (with {})", types.join(", ")) };
+                Err(format!("`{}` {}{types}", self.text, explain(&e)))
+            }
         }
     }
 
@@ -84,6 +95,29 @@ impl Expr {
             scratch.push((name.clone(), v));
         }
         self.tree.eval_boolean_with_context(&Vars(scratch)).map_err(|e| format!("`{}`: {e}", self.text))
+    }
+}
+
+/// evalexpr's error in words for the person who wrote the expression.
+fn explain(e: &EvalexprError) -> String {
+    use EvalexprError as E;
+    match e {
+        E::ExpectedNumber { actual } | E::ExpectedFloat { actual } | E::ExpectedInt { actual } => {
+            format!("needs a number where it has {}", describe(actual))
+        }
+        E::ExpectedBoolean { actual } => format!("needs true or false where it has {}", describe(actual)),
+        E::ExpectedString { actual } => format!("needs text where it has {}", describe(actual)),
+        E::ExpectedNumberOrString { actual } => {
+            format!("needs a number or text where it has {}", describe(actual))
+        }
+        E::WrongOperatorArgumentAmount { .. } => {
+            "is incomplete: an operator is missing an operand".to_owned()
+        }
+        E::FunctionIdentifierNotFound(f) => format!("calls `{f}`, which is not a known function"),
+        E::WrongTypeCombination { .. } | E::TypeError { .. } => {
+            "combines values of types that do not go together".to_owned()
+        }
+        other => format!("cannot be evaluated: {other}"),
     }
 }
 
@@ -187,7 +221,11 @@ mod tests {
     #[test]
     fn evaluates_against_the_blackboard() {
         let mut layout = BlackboardLayout::new();
-        let e = expr("battery > 0.2 && !bumper", &mut layout, &[("battery", ValueType::Float), ("bumper", ValueType::Bool)]);
+        let e = expr(
+            "battery > 0.2 && !bumper",
+            &mut layout,
+            &[("battery", ValueType::Float), ("bumper", ValueType::Bool)],
+        );
         let mut bb = Blackboard::new(layout.clone());
         bb.set_by_name("battery", Value::Float(0.5));
         bb.set_by_name("bumper", Value::Bool(false));
@@ -209,9 +247,19 @@ mod tests {
     fn trial_catches_type_errors_non_booleans_and_assignments() {
         let mut layout = BlackboardLayout::new();
         let types = [("flag", ValueType::Bool), ("x", ValueType::Float)];
-        assert!(expr("x + 1", &mut layout, &types).trial(|k| layout.value_type(k)).unwrap_err().contains("true or false"));
+        assert!(
+            expr("x + 1", &mut layout, &types)
+                .trial(|k| layout.value_type(k))
+                .unwrap_err()
+                .contains("true or false")
+        );
         assert!(expr("flag > 2", &mut layout, &types).trial(|k| layout.value_type(k)).is_err());
-        assert!(expr("x = 3", &mut layout, &types).trial(|k| layout.value_type(k)).unwrap_err().contains("assigns"));
+        assert!(
+            expr("x = 3", &mut layout, &types)
+                .trial(|k| layout.value_type(k))
+                .unwrap_err()
+                .contains("assigns")
+        );
         assert!(expr("1 / x > 0", &mut layout, &types).trial(|k| layout.value_type(k)).is_ok());
         assert!(expr("x < 3 || flag", &mut layout, &types).trial(|k| layout.value_type(k)).is_ok());
     }

@@ -10,6 +10,10 @@ impl Leaf for Constant {
     fn tick(&mut self, _ctx: &mut TickCtx<'_>) -> Status {
         self.0
     }
+
+    fn constant(&self) -> Option<Status> {
+        Some(self.0)
+    }
 }
 
 /// A condition turned into a `while` guard: runs while the condition holds, succeeds when it

@@ -8,9 +8,9 @@ pub mod bench;
 pub mod diag;
 pub mod dot;
 pub mod expr;
+mod internal;
 pub mod runtime;
 pub mod testing;
-mod internal;
 pub mod tree;
 pub mod yaml;
 

@@ -12,6 +12,17 @@ use sparta_engine::diag::Diagnostic;
 use sparta_engine::runtime::Mission;
 use sparta_engine::{bench, default_registry, dot, testing, tree};
 
+// Writing to a closed pipe (`sparta check … | head`) must not panic: ignore write errors.
+macro_rules! out {
+    ($($t:tt)*) => {{ use std::io::Write as _; let _ = writeln!(std::io::stdout(), $($t)*); }};
+}
+macro_rules! out_raw {
+    ($($t:tt)*) => {{ use std::io::Write as _; let _ = write!(std::io::stdout(), $($t)*); }};
+}
+macro_rules! err {
+    ($($t:tt)*) => {{ use std::io::Write as _; let _ = writeln!(std::io::stderr(), $($t)*); }};
+}
+
 /// sparta — autonomy for mobile robots: YAML mission trees, sensor fusion, adaptive navigation
 /// and vision-based docking.
 #[derive(Parser)]
@@ -100,11 +111,13 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Command::Check { trees, json } => check(&trees, json),
-        Command::Run { tree, seed, dt, max_time, realtime, trace, json } => run(&tree, seed, dt, max_time, realtime, trace, json),
+        Command::Run { tree, seed, dt, max_time, realtime, trace, json } => {
+            run(&tree, seed, dt, max_time, realtime, trace, json)
+        }
         Command::Test { files, json } => test(&files, json),
         Command::Tree { command: TreeCommand::Dot { tree } } => match load(&tree) {
             Ok(p) => {
-                print!("{}", dot::to_dot(&p));
+                out_raw!("{}", dot::to_dot(&p));
                 ExitCode::SUCCESS
             }
             Err(code) => code,
@@ -112,11 +125,12 @@ fn main() -> ExitCode {
         Command::Leaves { markdown } => {
             let reg = default_registry();
             if markdown {
-                print!("{}", reg.reference_markdown());
+                out_raw!("{}", reg.reference_markdown());
             } else {
                 for spec in reg.specs() {
-                    let params: Vec<String> = spec.params.iter().map(|p| format!("{}: {}", p.name, p.ty)).collect();
-                    println!("{:<12} {:<9} {}", spec.name, spec.kind.as_str(), params.join(", "));
+                    let params: Vec<String> =
+                        spec.params.iter().map(|p| format!("{}: {}", p.name, p.ty)).collect();
+                    out!("{:<12} {:<9} {}", spec.name, spec.kind.as_str(), params.join(", "));
                 }
             }
             ExitCode::SUCCESS
@@ -124,16 +138,31 @@ fn main() -> ExitCode {
         Command::Bench { samples, json } => {
             let r = bench::run(samples.max(3));
             if json {
-                println!("{}", serde_json::json!({
-                    "tick_ns_per_node": r.tick_ns_per_node,
-                    "bonsai_tick_ns_per_node": r.bonsai_tick_ns_per_node,
-                    "nodes": r.nodes,
-                    "samples": r.samples,
-                }));
+                out!(
+                    "{}",
+                    serde_json::json!({
+                        "tick_ns_per_node": r.tick_ns_per_node,
+                        "bonsai_tick_ns_per_node": r.bonsai_tick_ns_per_node,
+                        "dyn_leaf_tick_ns_per_node": r.dyn_leaf_tick_ns_per_node,
+                        "nodes": r.nodes,
+                        "samples": r.samples,
+                    })
+                );
             } else {
-                println!("tick_ns_per_node         {:8.2}  (engine, {}-leaf reactive sequence)", r.tick_ns_per_node, r.nodes);
-                println!("bonsai_tick_ns_per_node  {:8.2}  (raw bonsai-bt, same tree)", r.bonsai_tick_ns_per_node);
-                println!("ratio                    {:8.3}", r.tick_ns_per_node / r.bonsai_tick_ns_per_node);
+                out!(
+                    "tick_ns_per_node         {:8.2}  (engine, {}-leaf reactive sequence)",
+                    r.tick_ns_per_node,
+                    r.nodes
+                );
+                out!(
+                    "bonsai_tick_ns_per_node  {:8.2}  (raw bonsai-bt, same tree)",
+                    r.bonsai_tick_ns_per_node
+                );
+                out!("ratio                    {:8.3}", r.tick_ns_per_node / r.bonsai_tick_ns_per_node);
+                out!(
+                    "dyn_leaf_tick_ns_per_node {:7.2}  (engine, conditions called through dyn Leaf)",
+                    r.dyn_leaf_tick_ns_per_node
+                );
             }
             ExitCode::SUCCESS
         }
@@ -144,7 +173,7 @@ const BAD_INPUT: u8 = 2;
 
 fn report(diags: &[Diagnostic]) {
     for d in diags {
-        eprintln!("{}", d.render());
+        err!("{}", d.render());
     }
 }
 
@@ -163,9 +192,16 @@ fn check(trees: &[PathBuf], json: bool) -> ExitCode {
         match tree::load_program(path, &reg) {
             Ok(p) => {
                 if !json {
-                    eprintln!("{}: ok ({} nodes, {} leaves, {} blackboard keys)", path.display(), p.shape.len(), p.leaves.len(), p.layout.len());
+                    err!(
+                        "{}: ok ({} nodes, {} leaves, {} blackboard keys)",
+                        path.display(),
+                        p.shape.len(),
+                        p.leaves.len(),
+                        p.layout.len()
+                    );
                 }
-                results.push(serde_json::json!({"path": path.display().to_string(), "ok": true, "errors": []}));
+                results
+                    .push(serde_json::json!({"path": path.display().to_string(), "ok": true, "errors": []}));
             }
             Err(ds) => {
                 bad = true;
@@ -174,20 +210,30 @@ fn check(trees: &[PathBuf], json: bool) -> ExitCode {
                     .iter()
                     .map(|d| serde_json::json!({"path": d.path, "line": d.pos.line, "column": d.pos.col, "message": d.message, "help": d.help}))
                     .collect();
-                results.push(serde_json::json!({"path": path.display().to_string(), "ok": false, "errors": errors}));
+                results.push(
+                    serde_json::json!({"path": path.display().to_string(), "ok": false, "errors": errors}),
+                );
             }
         }
     }
     if json {
-        println!("{}", serde_json::json!({ "ok": !bad, "files": results }));
+        out!("{}", serde_json::json!({ "ok": !bad, "files": results }));
     }
     if bad { ExitCode::from(BAD_INPUT) } else { ExitCode::SUCCESS }
 }
 
 #[allow(clippy::too_many_arguments)]
-fn run(path: &std::path::Path, seed: u64, dt: f64, max_time: f64, realtime: bool, trace: bool, json: bool) -> ExitCode {
+fn run(
+    path: &std::path::Path,
+    seed: u64,
+    dt: f64,
+    max_time: f64,
+    realtime: bool,
+    trace: bool,
+    json: bool,
+) -> ExitCode {
     if !(dt.is_finite() && dt > 0.0) || !(max_time.is_finite() && max_time > 0.0) {
-        eprintln!("error: --dt and --max-time must be positive numbers of seconds");
+        err!("error: --dt and --max-time must be positive numbers of seconds");
         return ExitCode::from(BAD_INPUT);
     }
     let program = match load(path) {
@@ -197,12 +243,13 @@ fn run(path: &std::path::Path, seed: u64, dt: f64, max_time: f64, realtime: bool
     let mut mission = match Mission::new(program.clone()) {
         Ok(m) => m,
         Err(e) => {
-            eprintln!("error: {e}");
+            err!("error: {e}");
             return ExitCode::from(BAD_INPUT);
         }
     };
     let wall = Instant::now();
-    let mut clock: Box<dyn Clock> = if realtime { Box::new(WallClock::new()) } else { Box::new(SimClock::new()) };
+    let mut clock: Box<dyn Clock> =
+        if realtime { Box::new(WallClock::new()) } else { Box::new(SimClock::new()) };
     let mut last = clock.now();
     let mut status = Status::Running;
     let mut sim_time = 0.0;
@@ -215,13 +262,20 @@ fn run(path: &std::path::Path, seed: u64, dt: f64, max_time: f64, realtime: bool
         status = mission.tick(step);
         let t = mission.trace();
         for (id, note) in &t.notes {
-            eprintln!("[{:8.2} s] {}: {note}", t.now, program.leaf_node(*id).path);
+            err!("[{:8.2} s] {}: {note}", t.now, program.leaf_node(*id).path);
         }
         if trace {
-            let ran: Vec<String> = t.ticked.iter().map(|(id, s)| format!("{}={s}", program.leaf_node(*id).path)).collect();
-            eprintln!("tick {:>5} t={:.2}s {} | {}", t.tick, t.now, t.status.map(|s| s.as_str()).unwrap_or("-"), ran.join(" "));
+            let ran: Vec<String> =
+                t.ticked.iter().map(|(id, s)| format!("{}={s}", program.leaf_node(*id).path)).collect();
+            err!(
+                "tick {:>5} t={:.2}s {} | {}",
+                t.tick,
+                t.now,
+                t.status.map(|s| s.as_str()).unwrap_or("-"),
+                ran.join(" ")
+            );
             for id in &t.halted {
-                eprintln!("           halted {}", program.leaf_node(*id).path);
+                err!("           halted {}", program.leaf_node(*id).path);
             }
         }
         if status.is_done() {
@@ -237,19 +291,27 @@ fn run(path: &std::path::Path, seed: u64, dt: f64, max_time: f64, realtime: bool
         Status::Running => "timeout",
     };
     if json {
-        println!("{}", serde_json::json!({
-            "outcome": outcome,
-            "sim_time_s": sim_time,
-            "sid_cycles": mission.ticks(),
-            "seed": seed,
-            "wall_time_s": wall.elapsed().as_secs_f64(),
-            // Filled in once the simulator lands (robot motion, sensing, vision):
-            "distance_m": null, "mean_speed_mps": null, "top_speed_mps": null, "collisions": null,
-            "min_clearance_m": null, "final_position_error_m": null, "final_heading_error_deg": null,
-            "calibrations": null,
-        }));
+        out!(
+            "{}",
+            serde_json::json!({
+                "outcome": outcome,
+                "sim_time_s": sim_time,
+                "sid_cycles": mission.ticks(),
+                "seed": seed,
+                "wall_time_s": wall.elapsed().as_secs_f64(),
+                // Filled in once the simulator lands (robot motion, sensing, vision):
+                "distance_m": null, "mean_speed_mps": null, "top_speed_mps": null, "collisions": null,
+                "min_clearance_m": null, "final_position_error_m": null, "final_heading_error_deg": null,
+                "calibrations": null,
+            })
+        );
     } else {
-        eprintln!("{}: {outcome} after {} SID cycles, {:.2} s simulated", path.display(), mission.ticks(), sim_time);
+        err!(
+            "{}: {outcome} after {} SID cycles, {:.2} s simulated",
+            path.display(),
+            mission.ticks(),
+            sim_time
+        );
     }
     if status == Status::Success { ExitCode::SUCCESS } else { ExitCode::from(1) }
 }
@@ -272,22 +334,22 @@ fn test(files: &[PathBuf], json: bool) -> ExitCode {
             let label = format!("{}::{}", path.display(), r.name);
             if r.passed() {
                 passed += 1;
-                eprintln!("test {label} ... ok");
+                err!("test {label} ... ok");
             } else {
                 failed += 1;
-                eprintln!("test {label} ... FAILED");
+                err!("test {label} ... FAILED");
                 for f in &r.failures {
-                    eprintln!("    {f}");
+                    err!("    {f}");
                 }
             }
             out.push(serde_json::json!({"name": label, "passed": r.passed(), "failures": r.failures, "ticks": r.ticks, "status": r.status.as_str()}));
         }
     }
     if json {
-        println!("{}", serde_json::json!({"passed": passed, "failed": failed, "tests": out}));
+        out!("{}", serde_json::json!({"passed": passed, "failed": failed, "tests": out}));
     }
-    eprintln!();
-    eprintln!("{passed} passed, {failed} failed");
+    err!();
+    err!("{passed} passed, {failed} failed");
     if bad_input {
         ExitCode::from(BAD_INPUT)
     } else if failed > 0 {

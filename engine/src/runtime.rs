@@ -45,7 +45,18 @@ pub struct Trace {
 /// ticks, so that its leaves — elsewhere in the table — can be ticked).
 enum Body {
     Leaf(Box<dyn Leaf>),
+    /// A leaf that declared itself constant ([`Leaf::constant`]): answered without a call.
+    Constant(Status),
     Island(Option<Box<BT<LeafId, ()>>>),
+}
+
+impl Body {
+    fn leaf(leaf: Box<dyn Leaf>) -> Self {
+        match leaf.constant() {
+            Some(s) => Body::Constant(s),
+            None => Body::Leaf(leaf),
+        }
+    }
 }
 
 struct LeafState {
@@ -117,9 +128,11 @@ impl Mission {
         for (i, slot) in program.leaves.iter().enumerate() {
             let id = LeafId(i as u32);
             let body = match (&slot.recipe, substitute(id, slot)) {
-                (_, Some(l)) => Body::Leaf(l),
+                (_, Some(l)) => Body::leaf(l),
                 (Recipe::Island(b), None) => Body::Island(Some(Box::new(BT::new((**b).clone(), ())))),
-                (r, None) => Body::Leaf(r.build().map_err(|e| format!("{}: {e}", program.leaf_node(id).path))?),
+                (r, None) => {
+                    Body::leaf(r.build().map_err(|e| format!("{}: {e}", program.leaf_node(id).path))?)
+                }
             };
             leaves.push(LeafState { body, mark: 0 });
         }
@@ -128,7 +141,19 @@ impl Mission {
             bb.set(*k, v.clone());
         }
         let bt = BT::new(program.behavior.clone(), ());
-        Ok(Self { program, bt, leaves, bb, tick_no: 0, now: 0.0, trace: Trace::default(), running: vec![], ran_running: vec![], note: None, finished: None })
+        Ok(Self {
+            program,
+            bt,
+            leaves,
+            bb,
+            tick_no: 0,
+            now: 0.0,
+            trace: Trace::default(),
+            running: vec![],
+            ran_running: vec![],
+            note: None,
+            finished: None,
+        })
     }
 
     /// The program this mission runs.
@@ -227,8 +252,8 @@ impl Mission {
             if slot.stateless {
                 continue;
             }
-            let abandoned = root.is_done()
-                || (slot.under_race && self.race_finished_above(slot.node, &mut statuses));
+            let abandoned =
+                root.is_done() || (slot.under_race && self.race_finished_above(slot.node, &mut statuses));
             if abandoned {
                 self.halt(id);
             } else {
@@ -256,7 +281,9 @@ impl Mission {
                     }
                     any
                 }
-                ShapeKind::ParallelAll | ShapeKind::ParallelAny => self.statuses(statuses)[p].is_some_and(Status::is_done),
+                ShapeKind::ParallelAll | ShapeKind::ParallelAny => {
+                    self.statuses(statuses)[p].is_some_and(Status::is_done)
+                }
                 _ => false,
             };
             if finished {
@@ -276,6 +303,7 @@ impl Mission {
         if s.running() {
             match &mut s.body {
                 Body::Leaf(leaf) => leaf.halt(),
+                Body::Constant(_) => {}
                 // Its running leaves are halted by the same rules; the tree restarts when next ticked.
                 Body::Island(_) => {}
             }
@@ -298,7 +326,6 @@ impl Mission {
     }
 }
 
-
 /// Everything one tick needs, borrowed from the mission.
 struct Env<'a> {
     leaves: &'a mut [LeafState],
@@ -315,8 +342,10 @@ impl Env<'_> {
     #[inline]
     fn tick_leaf(&mut self, id: LeafId) -> (bonsai_bt::Status, f64) {
         let i = id.0 as usize;
-        let resumed = self.leaves[i].running();
-        let status = match &mut self.leaves[i].body {
+        let state = &mut self.leaves[i];
+        let resumed = state.running();
+        let status = match &mut state.body {
+            Body::Constant(s) => *s,
             Body::Leaf(leaf) => {
                 self.ctx.resumed = resumed;
                 let status = leaf.tick(&mut self.ctx);
@@ -333,12 +362,12 @@ impl Env<'_> {
             }
         };
         self.leaves[i].mark = self.stamp | code(status);
-        if status == Status::Running {
-            self.ran_running.push(id);
-        }
         self.trace.ticked.push((id, status));
         match status {
-            Status::Running => bonsai_bt::RUNNING,
+            Status::Running => {
+                self.ran_running.push(id);
+                bonsai_bt::RUNNING
+            }
             Status::Success => (bonsai_bt::Status::Success, self.dt),
             Status::Failure => (bonsai_bt::Status::Failure, self.dt),
         }
@@ -399,7 +428,10 @@ fn node_statuses(program: &Program, trace: &Trace) -> Vec<Option<Status>> {
                         ShapeKind::While => match status[kids[0]] {
                             Some(s) if s.is_done() => s,
                             _ => {
-                                let body = kids[1..].iter().filter(|&&c| status[c].is_some()).max_by_key(|&&c| order[c]);
+                                let body = kids[1..]
+                                    .iter()
+                                    .filter(|&&c| status[c].is_some())
+                                    .max_by_key(|&&c| order[c]);
                                 body.and_then(|&c| status[c]).unwrap_or(Status::Running)
                             }
                         },
@@ -418,7 +450,9 @@ fn node_statuses(program: &Program, trace: &Trace) -> Vec<Option<Status>> {
                         },
                         ShapeKind::ParallelAll if any(Status::Failure) => Status::Failure,
                         ShapeKind::ParallelAny if any(Status::Success) => Status::Success,
-                        ShapeKind::ParallelAll | ShapeKind::ParallelAny if any(Status::Running) => Status::Running,
+                        ShapeKind::ParallelAll | ShapeKind::ParallelAny if any(Status::Running) => {
+                            Status::Running
+                        }
                         ShapeKind::ParallelAll => Status::Success,
                         ShapeKind::ParallelAny => Status::Failure,
                         ShapeKind::Race => kids

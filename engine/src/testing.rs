@@ -98,7 +98,8 @@ type R<T> = Result<T, Vec<Diagnostic>>;
 pub fn load(path: &Path, registry: &sparta_behaviors::Registry) -> R<TestFile> {
     let (source, root) = yaml::load_file(path).map_err(|d| vec![d])?;
     let l = Loader { source: &source };
-    let entries = root.as_map().ok_or_else(|| l.err(root.pos, "a test file is a mapping with `tree:` and `tests:`"))?;
+    let entries =
+        root.as_map().ok_or_else(|| l.err(root.pos, "a test file is a mapping with `tree:` and `tests:`"))?;
     let mut tree_path = None;
     let mut tests = None;
     for (k, v) in entries {
@@ -108,21 +109,31 @@ pub fn load(path: &Path, registry: &sparta_behaviors::Registry) -> R<TestFile> {
             _ => return Err(l.unknown(k, &["tree", "tests"])),
         }
     }
-    let tree_node = tree_path.ok_or_else(|| l.err(root.pos, "a test file needs `tree:` (the tree file to test)"))?;
+    let tree_node =
+        tree_path.ok_or_else(|| l.err(root.pos, "a test file needs `tree:` (the tree file to test)"))?;
     let rel = tree_node.as_str().ok_or_else(|| l.err(tree_node.pos, "`tree` is a path to a tree file"))?;
     let full = path.parent().unwrap_or(Path::new(".")).join(rel);
     let program = tree::load_program(&full, registry).map_err(|mut ds| {
-        ds.insert(0, Diagnostic::at(&source, tree_node.pos, format!("the tree `{rel}` does not pass `sparta check`")));
+        ds.insert(
+            0,
+            Diagnostic::at(&source, tree_node.pos, format!("the tree `{rel}` does not pass `sparta check`")),
+        );
         ds
     })?;
     let tests = tests.ok_or_else(|| l.err(root.pos, "a test file needs `tests:` (a list of tests)"))?;
-    let items = tests.as_seq().filter(|s| !s.is_empty()).ok_or_else(|| l.err(tests.pos, "`tests` is a non-empty list"))?;
+    let items = tests
+        .as_seq()
+        .filter(|s| !s.is_empty())
+        .ok_or_else(|| l.err(tests.pos, "`tests` is a non-empty list"))?;
     let mut cases = vec![];
     let mut names: HashMap<String, Pos> = HashMap::new();
     for item in items {
         let case = l.case(item, &program)?;
         if let Some(first) = names.insert(case.name.clone(), item.pos) {
-            return Err(l.err(item.pos, format!("test `{}` is defined twice (first at line {})", case.name, first.line)));
+            return Err(l.err(
+                item.pos,
+                format!("test `{}` is defined twice (first at line {})", case.name, first.line),
+            ));
         }
         cases.push(case);
     }
@@ -140,7 +151,11 @@ impl Loader<'_> {
 
     fn unknown(&self, k: &Y, allowed: &[&str]) -> Vec<Diagnostic> {
         let text = k.key_text();
-        let d = Diagnostic::at(self.source, k.pos, format!("unknown key `{text}` (expected one of: {})", allowed.join(", ")));
+        let d = Diagnostic::at(
+            self.source,
+            k.pos,
+            format!("unknown key `{text}` (expected one of: {})", allowed.join(", ")),
+        );
         vec![match did_you_mean(&text, allowed.iter().copied()) {
             Some(h) => d.with_help(h),
             None => d,
@@ -152,7 +167,9 @@ impl Loader<'_> {
     }
 
     fn status(&self, v: &Y) -> R<Status> {
-        v.as_str().and_then(Status::parse).ok_or_else(|| self.err(v.pos, "a status is `success`, `failure` or `running`"))
+        v.as_str()
+            .and_then(Status::parse)
+            .ok_or_else(|| self.err(v.pos, "a status is `success`, `failure` or `running`"))
     }
 
     fn count(&self, v: &Y, what: &str) -> R<u64> {
@@ -170,12 +187,20 @@ impl Loader<'_> {
     }
 
     /// `key: value` pairs against the program's blackboard, type-checked.
-    fn values(&self, v: &Y, what: &str, program: &Program, allowed: Option<&[Key]>, leaf: &str) -> R<Vec<(Key, Value)>> {
+    fn values(
+        &self,
+        v: &Y,
+        what: &str,
+        program: &Program,
+        allowed: Option<&[Key]>,
+        leaf: &str,
+    ) -> R<Vec<(Key, Value)>> {
         let mut out = vec![];
         for (k, val) in self.map(v, what)? {
             let name = k.key_text();
             let Some(key) = program.layout.key(&name) else {
-                let d = Diagnostic::at(self.source, k.pos, format!("the tree has no blackboard key `{name}`"));
+                let d =
+                    Diagnostic::at(self.source, k.pos, format!("the tree has no blackboard key `{name}`"));
                 let d = match did_you_mean(&name, program.layout.names()) {
                     Some(h) => d.with_help(h),
                     None => d,
@@ -186,13 +211,18 @@ impl Loader<'_> {
                 if !allowed.contains(&key) {
                     let list: Vec<&str> = allowed.iter().map(|k| program.layout.name(*k)).collect();
                     let have = if list.is_empty() { "no keys".to_owned() } else { list.join(", ") };
-                    return Err(self.err(k.pos, format!("a substitute keeps its leaf's ports: `{leaf}` writes {have}, not `{name}`")));
+                    return Err(self.err(
+                        k.pos,
+                        format!("a substitute keeps its leaf's ports: `{leaf}` writes {have}, not `{name}`"),
+                    ));
                 }
             }
             let value = self.value(val)?;
             let ty = program.layout.value_type(key);
             if !ty.accepts(value.value_type()) {
-                return Err(self.err(val.pos, format!("`{name}` is {ty}, but {} is given", value.value_type())));
+                return Err(
+                    self.err(val.pos, format!("`{name}` is {ty}, but {} is given", value.value_type()))
+                );
             }
             out.push((key, value));
         }
@@ -201,8 +231,13 @@ impl Loader<'_> {
 
     fn pattern(&self, k: &Y, program: &Program) -> R<Pattern> {
         let text = k.key_text();
-        let glob = glob::Pattern::new(&text).map_err(|e| self.err(k.pos, format!("`{text}` is not a valid glob: {e}")))?;
-        let opts = glob::MatchOptions { case_sensitive: true, require_literal_separator: true, require_literal_leading_dot: false };
+        let glob = glob::Pattern::new(&text)
+            .map_err(|e| self.err(k.pos, format!("`{text}` is not a valid glob: {e}")))?;
+        let opts = glob::MatchOptions {
+            case_sensitive: true,
+            require_literal_separator: true,
+            require_literal_leading_dot: false,
+        };
         let leaves: Vec<LeafId> = program
             .leaves
             .iter()
@@ -220,9 +255,17 @@ impl Loader<'_> {
             .map(|(i, _)| LeafId(i as u32))
             .collect();
         if leaves.is_empty() {
-            let paths: Vec<&str> = program.leaves.iter().filter(|s| !s.hidden).map(|s| program.shape[s.node].path.as_str()).collect();
+            let paths: Vec<&str> = program
+                .leaves
+                .iter()
+                .filter(|s| !s.hidden)
+                .map(|s| program.shape[s.node].path.as_str())
+                .collect();
             let d = Diagnostic::at(self.source, k.pos, format!("`{text}` matches no leaf of the tree"));
-            let d = match did_you_mean(&text, paths.iter().copied().chain(program.leaves.iter().map(|s| s.kind.as_str()))) {
+            let d = match did_you_mean(
+                &text,
+                paths.iter().copied().chain(program.leaves.iter().map(|s| s.kind.as_str())),
+            ) {
                 Some(h) => d.with_help(h),
                 None => d.with_help(format!("leaves: {}", paths.join(", "))),
             };
@@ -232,7 +275,13 @@ impl Loader<'_> {
     }
 
     fn script(&self, k: &Y, v: &Y, program: &Program, pattern: &Pattern) -> R<Script> {
-        let mut s = Script { returns: Status::Success, ticks: None, then: Status::Success, when: None, writes: vec![] };
+        let mut s = Script {
+            returns: Status::Success,
+            ticks: None,
+            then: Status::Success,
+            when: None,
+            writes: vec![],
+        };
         let mut then_given = false;
         for (key, val) in self.map(v, "substitute")? {
             match key.as_str() {
@@ -243,11 +292,15 @@ impl Loader<'_> {
                     then_given = true;
                 }
                 Some("when") => {
-                    let text = val.as_str().ok_or_else(|| self.err(val.pos, "`when` is an expression in a string"))?;
+                    let text = val
+                        .as_str()
+                        .ok_or_else(|| self.err(val.pos, "`when` is an expression in a string"))?;
                     let (tree, names) = expr::parse(text).map_err(|e| self.err(val.pos, e))?;
                     let mut vars = vec![];
                     for n in names {
-                        let key = program.layout.key(&n).ok_or_else(|| self.err(val.pos, format!("`{n}` is not a blackboard key of the tree")))?;
+                        let key = program.layout.key(&n).ok_or_else(|| {
+                            self.err(val.pos, format!("`{n}` is not a blackboard key of the tree"))
+                        })?;
                         vars.push((n, VarSource::Key(key)));
                     }
                     let e = Expr::new(text, tree, vars);
@@ -271,7 +324,10 @@ impl Loader<'_> {
             }
         }
         if s.when.is_some() && (s.ticks.is_some() || then_given) {
-            return Err(self.err(k.pos, "a substitute answers either by `when:` or by `returns`/`ticks`/`then`, not both"));
+            return Err(self.err(
+                k.pos,
+                "a substitute answers either by `when:` or by `returns`/`ticks`/`then`, not both",
+            ));
         }
         if s.ticks.is_none() && then_given {
             return Err(self.err(k.pos, "`then` needs `ticks` (how many ticks `returns` lasts)"));
@@ -279,7 +335,10 @@ impl Loader<'_> {
         for id in &pattern.leaves {
             let slot: &LeafSlot = &program.leaves[id.0 as usize];
             if slot.kind == "check" && s.returns == Status::Running && s.when.is_none() {
-                return Err(self.err(k.pos, format!("`{}` is a check; it cannot return running", program.shape[slot.node].path)));
+                return Err(self.err(
+                    k.pos,
+                    format!("`{}` is a check; it cannot return running", program.shape[slot.node].path),
+                ));
             }
         }
         Ok(s)
@@ -302,10 +361,19 @@ impl Loader<'_> {
         let mut has_expect = false;
         for (k, val) in entries {
             match k.as_str() {
-                Some("name") => case.name = val.as_str().filter(|s| !s.is_empty()).ok_or_else(|| self.err(val.pos, "`name` is a non-empty string"))?.to_owned(),
+                Some("name") => {
+                    case.name = val
+                        .as_str()
+                        .filter(|s| !s.is_empty())
+                        .ok_or_else(|| self.err(val.pos, "`name` is a non-empty string"))?
+                        .to_owned()
+                }
                 Some("blackboard") => case.blackboard = self.values(val, "blackboard", program, None, "")?,
                 Some("dt") => {
-                    case.dt = val.as_f64().filter(|x| x.is_finite() && *x > 0.0).ok_or_else(|| self.err(val.pos, "`dt` is seconds per tick, > 0"))?
+                    case.dt = val
+                        .as_f64()
+                        .filter(|x| x.is_finite() && *x > 0.0)
+                        .ok_or_else(|| self.err(val.pos, "`dt` is seconds per tick, > 0"))?
                 }
                 Some("max_ticks") => case.max_ticks = self.count(val, "max_ticks")?.clamp(1, 10_000_000),
                 Some("substitute") => {
@@ -321,13 +389,19 @@ impl Loader<'_> {
                         match ek.as_str() {
                             Some("status") => case.expect_status = Some(self.status(ev)?),
                             Some("ticks") => case.expect_ticks = Some(self.count(ev, "ticks")?),
-                            Some("blackboard") => case.expect_bb = self.values(ev, "blackboard", program, None, "")?,
+                            Some("blackboard") => {
+                                case.expect_bb = self.values(ev, "blackboard", program, None, "")?
+                            }
                             Some(w @ ("ticked" | "halted")) => {
                                 let mut list = vec![];
                                 for (pk, pv) in self.map(ev, w)? {
                                     list.push((self.pattern(pk, program)?, self.count(pv, w)?));
                                 }
-                                if w == "ticked" { case.expect_ticked = list } else { case.expect_halted = list }
+                                if w == "ticked" {
+                                    case.expect_ticked = list
+                                } else {
+                                    case.expect_halted = list
+                                }
                             }
                             _ => return Err(self.unknown(ek, EXPECT_KEYS)),
                         }
@@ -340,7 +414,10 @@ impl Loader<'_> {
             return Err(self.err(v.pos, "each test needs a `name`"));
         }
         if !has_expect {
-            return Err(self.err(v.pos, format!("test `{}` has no `expect`: a test that cannot fail is no test", case.name)));
+            return Err(self.err(
+                v.pos,
+                format!("test `{}` has no `expect`: a test that cannot fail is no test", case.name),
+            ));
         }
         Ok(case)
     }
@@ -389,7 +466,12 @@ impl Case {
         let mut mission = match mission {
             Ok(m) => m,
             Err(e) => {
-                return TestResult { name: self.name.clone(), failures: vec![e], ticks: 0, status: Status::Failure };
+                return TestResult {
+                    name: self.name.clone(),
+                    failures: vec![e],
+                    ticks: 0,
+                    status: Status::Failure,
+                };
             }
         };
         for (k, v) in &self.blackboard {
@@ -436,7 +518,9 @@ impl Case {
                 None => failures.push(format!("blackboard `{name}`: expected {want}, but it is not set")),
             }
         }
-        for (label, list, counts) in [("ticked", &self.expect_ticked, &ticked), ("halted", &self.expect_halted, &halted)] {
+        for (label, list, counts) in
+            [("ticked", &self.expect_ticked, &ticked), ("halted", &self.expect_halted, &halted)]
+        {
             for (p, want) in list {
                 let got: u64 = p.leaves.iter().map(|id| counts[id.0 as usize]).sum();
                 if got != *want {

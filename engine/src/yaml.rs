@@ -257,15 +257,25 @@ pub fn parse(path: &str, bytes: &[u8]) -> Result<(Source, Node), Diagnostic> {
     };
     let source = Source { path: path.to_owned(), text: Arc::from(text) };
     if let Some((line, col)) = first_forbidden_char(text) {
-        return Err(Diagnostic::at(&source, Pos::new(line, col), "control character in a text file (is it a binary file?)"));
+        return Err(Diagnostic::at(
+            &source,
+            Pos::new(line, col),
+            "control character in a text file (is it a binary file?)",
+        ));
     }
-    if text.trim().is_empty() || text.lines().all(|l| l.trim().is_empty() || l.trim_start().starts_with('#')) {
-        return Err(Diagnostic::at(&source, Pos::new(1, 1), "the file has no content (only blank lines or comments)"));
+    if text.trim().is_empty() || text.lines().all(|l| l.trim().is_empty() || l.trim_start().starts_with('#'))
+    {
+        return Err(Diagnostic::at(
+            &source,
+            Pos::new(1, 1),
+            "the file has no content (only blank lines or comments)",
+        ));
     }
     match serde_saphyr::from_str_with_options::<Node>(text, options()) {
         Ok(node) => Ok((source, node)),
         Err(e) => {
-            let pos = e.location().map(|l| Pos::new(clamp(l.line()), clamp(l.column()))).unwrap_or(Pos::new(1, 1));
+            let pos =
+                e.location().map(|l| Pos::new(clamp(l.line()), clamp(l.column()))).unwrap_or(Pos::new(1, 1));
             Err(Diagnostic::at(&source, pos, error_message(&e)))
         }
     }
@@ -283,8 +293,12 @@ fn error_message(e: &serde_saphyr::Error) -> String {
     }
     match inner {
         E::Budget { breach, .. } => budget_message(breach),
-        E::DuplicateMappingKey { key: Some(k), .. } => format!("duplicate key `{k}`: a key may appear only once in a mapping"),
-        E::DuplicateMappingKey { key: None, .. } => "duplicate key: a key may appear only once in a mapping".to_owned(),
+        E::DuplicateMappingKey { key: Some(k), .. } => {
+            format!("duplicate key `{k}`: a key may appear only once in a mapping")
+        }
+        E::DuplicateMappingKey { key: None, .. } => {
+            "duplicate key: a key may appear only once in a mapping".to_owned()
+        }
         other => one_line(&other.to_string()),
     }
 }
@@ -296,11 +310,21 @@ fn budget_message(breach: &serde_saphyr::budget::BudgetBreach) -> String {
         B::Depth { .. } => format!("nesting is deeper than {MAX_DEPTH} levels"),
         B::Aliases { .. } => format!("more than {MAX_ALIASES} aliases (`*name`)"),
         B::Anchors { .. } => format!("more than {MAX_ALIASES} anchors (`&name`)"),
-        B::Nodes { .. } | B::Events { .. } => format!("more than {MAX_NODES} values, counting what aliases expand to"),
-        B::RecordedAnchorEvents { .. } => format!("aliases expand to more than {MAX_NODES} values (an alias bomb?)"),
-        B::RecordedAnchorBytes { .. } => format!("aliases expand to more than {MAX_FILE_BYTES} bytes (an alias bomb?)"),
-        B::AliasAnchorRatio { .. } => "too many aliases for the anchors they name (an alias bomb?)".to_owned(),
-        B::ScalarBytes { .. } | B::InputBytes { .. } => format!("more than {MAX_FILE_BYTES} bytes (1 MiB) of text"),
+        B::Nodes { .. } | B::Events { .. } => {
+            format!("more than {MAX_NODES} values, counting what aliases expand to")
+        }
+        B::RecordedAnchorEvents { .. } => {
+            format!("aliases expand to more than {MAX_NODES} values (an alias bomb?)")
+        }
+        B::RecordedAnchorBytes { .. } => {
+            format!("aliases expand to more than {MAX_FILE_BYTES} bytes (an alias bomb?)")
+        }
+        B::AliasAnchorRatio { .. } => {
+            "too many aliases for the anchors they name (an alias bomb?)".to_owned()
+        }
+        B::ScalarBytes { .. } | B::InputBytes { .. } => {
+            format!("more than {MAX_FILE_BYTES} bytes (1 MiB) of text")
+        }
         B::Documents { .. } => "a file holds one YAML document, but this one has several (`---`)".to_owned(),
         other => format!("the file is too large or too complex to read ({other:?})"),
     }

@@ -19,9 +19,8 @@ struct TempDir(PathBuf);
 impl TempDir {
     fn new(tag: &str) -> Self {
         static N: AtomicUsize = AtomicUsize::new(0);
-        let nanos = std::time::SystemTime::now()
-            .duration_since(std::time::UNIX_EPOCH)
-            .map_or(0, |d| d.as_nanos());
+        let nanos =
+            std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos());
         let dir = std::env::temp_dir().join(format!(
             "sparta-hostile-{tag}-{}-{nanos}-{}",
             std::process::id(),
@@ -84,18 +83,9 @@ fn check(dir: &TempDir, case: &str, path: &Path) -> Outcome {
         }
     };
     let elapsed = start.elapsed();
-    let stderr =
-        String::from_utf8_lossy(&std::fs::read(&err_path).expect("read stderr")).into_owned();
-    eprintln!(
-        "hostile case {case:<22} exit {:?} in {:>8.1} ms",
-        status.code(),
-        elapsed.as_secs_f64() * 1e3
-    );
-    Outcome {
-        code: status.code(),
-        stderr,
-        elapsed,
-    }
+    let stderr = String::from_utf8_lossy(&std::fs::read(&err_path).expect("read stderr")).into_owned();
+    eprintln!("hostile case {case:<22} exit {:?} in {:>8.1} ms", status.code(), elapsed.as_secs_f64() * 1e3);
+    Outcome { code: status.code(), stderr, elapsed }
 }
 
 /// Whether the headline carries a `line:column` after the path.
@@ -113,11 +103,7 @@ enum Position {
 fn split_position(after_path: &str) -> Option<(u32, u32, &str)> {
     let (line, rest) = after_path.split_once(':')?;
     let (col, rest) = rest.split_once(':')?;
-    Some((
-        line.parse().ok()?,
-        col.parse().ok()?,
-        rest.strip_prefix(' ')?,
-    ))
+    Some((line.parse().ok()?, col.parse().ok()?, rest.strip_prefix(' ')?))
 }
 
 /// The shared assertions; returns the message part of the headline and the position, if any.
@@ -129,60 +115,28 @@ fn assert_refused(
 ) -> (String, Option<(u32, u32)>) {
     let shown = path.display().to_string();
     let first = out.first_line();
-    assert_eq!(
-        out.code,
-        Some(2),
-        "{case}: exit code; stderr:\n{}",
-        clip(&out.stderr)
-    );
-    assert!(
-        !first.trim().is_empty(),
-        "{case}: first stderr line is empty; stderr:\n{}",
-        clip(&out.stderr)
-    );
-    assert!(
-        !out.stderr.contains("panicked"),
-        "{case}: panicked:\n{}",
-        clip(&out.stderr)
-    );
-    assert!(
-        !out.stderr.contains("RUST_BACKTRACE"),
-        "{case}: backtrace hint:\n{}",
-        clip(&out.stderr)
-    );
+    assert_eq!(out.code, Some(2), "{case}: exit code; stderr:\n{}", clip(&out.stderr));
+    assert!(!first.trim().is_empty(), "{case}: first stderr line is empty; stderr:\n{}", clip(&out.stderr));
+    assert!(!out.stderr.contains("panicked"), "{case}: panicked:\n{}", clip(&out.stderr));
+    assert!(!out.stderr.contains("RUST_BACKTRACE"), "{case}: backtrace hint:\n{}", clip(&out.stderr));
     assert!(out.elapsed < HANG_GUARD);
     let after = first
         .strip_prefix(shown.as_str())
         .and_then(|r| r.strip_prefix(':'))
-        .unwrap_or_else(|| {
-            panic!(
-                "{case}: first line does not start with `{shown}:`: {}",
-                clip(first)
-            )
-        });
+        .unwrap_or_else(|| panic!("{case}: first line does not start with `{shown}:`: {}", clip(first)));
     let (message, pos) = match split_position(after) {
         Some((line, col, rest)) => (rest.to_owned(), Some((line, col))),
         None => (after.strip_prefix(' ').unwrap_or(after).to_owned(), None),
     };
     match (position, pos) {
-        (Position::Known, None) => panic!(
-            "{case}: expected `line:column` in the headline: {}",
-            clip(first)
-        ),
+        (Position::Known, None) => panic!("{case}: expected `line:column` in the headline: {}", clip(first)),
         (Position::Known, Some((line, col))) => {
             assert!(line >= 1 && col >= 1, "{case}: {}", clip(first))
         }
-        (Position::None, Some(_)) => panic!(
-            "{case}: expected no position in the headline: {}",
-            clip(first)
-        ),
+        (Position::None, Some(_)) => panic!("{case}: expected no position in the headline: {}", clip(first)),
         _ => {}
     }
-    assert!(
-        !message.trim().is_empty(),
-        "{case}: empty message: {}",
-        clip(first)
-    );
+    assert!(!message.trim().is_empty(), "{case}: empty message: {}", clip(first));
     (message, pos)
 }
 
@@ -196,12 +150,7 @@ fn clip(s: &str) -> String {
 }
 
 /// Write `bytes` as `name`, check it, apply the shared assertions, return message and position.
-fn refused(
-    tag: &str,
-    name: &str,
-    bytes: &[u8],
-    position: Position,
-) -> (String, Option<(u32, u32)>) {
+fn refused(tag: &str, name: &str, bytes: &[u8], position: Position) -> (String, Option<(u32, u32)>) {
     let dir = TempDir::new(tag);
     let path = dir.write(name, bytes);
     let out = check(&dir, tag, &path);
@@ -236,24 +185,14 @@ fn xorshift_bytes(n: usize, mut state: u64) -> Vec<u8> {
 
 #[test]
 fn yaml_syntax_error() {
-    let (msg, pos) = refused(
-        "syntax",
-        "syntax.yaml",
-        b"trees:\n  main: [unclosed, list\n",
-        Position::Known,
-    );
+    let (msg, pos) = refused("syntax", "syntax.yaml", b"trees:\n  main: [unclosed, list\n", Position::Known);
     assert_eq!(pos.map(|p| p.0), Some(2), "{msg}");
     assert_mentions("syntax", &msg, &["bracket", "unclosed", "flow", "expected"]);
 }
 
 #[test]
 fn tab_indentation() {
-    let (msg, pos) = refused(
-        "tab",
-        "tab.yaml",
-        b"trees:\n\tmain:\n\t\twait: 1\n",
-        Position::Known,
-    );
+    let (msg, pos) = refused("tab", "tab.yaml", b"trees:\n\tmain:\n\t\twait: 1\n", Position::Known);
     assert_eq!(pos.map(|p| p.0), Some(2), "{msg}");
     assert_mentions("tab", &msg, &["tab"]);
 }
@@ -266,23 +205,14 @@ fn empty_file() {
 
 #[test]
 fn comment_only_file() {
-    let (msg, _) = refused(
-        "comment",
-        "comment.yaml",
-        b"# nothing but a comment\n\n   # and another\n",
-        Position::Any,
-    );
+    let (msg, _) =
+        refused("comment", "comment.yaml", b"# nothing but a comment\n\n   # and another\n", Position::Any);
     assert_mentions("comment", &msg, &["no content", "empty"]);
 }
 
 #[test]
 fn top_level_list() {
-    let (msg, pos) = refused(
-        "list",
-        "list.yaml",
-        b"- sequence: [wait: 1]\n- wait: 2\n",
-        Position::Known,
-    );
+    let (msg, pos) = refused("list", "list.yaml", b"- sequence: [wait: 1]\n- wait: 2\n", Position::Known);
     assert_eq!(pos, Some((1, 1)), "{msg}");
     assert_mentions("list", &msg, &["mapping"]);
     assert_mentions("list", &msg, &["list"]);
@@ -290,12 +220,7 @@ fn top_level_list() {
 
 #[test]
 fn top_level_scalar() {
-    let (msg, pos) = refused(
-        "scalar",
-        "scalar.yaml",
-        b"just some words\n",
-        Position::Known,
-    );
+    let (msg, pos) = refused("scalar", "scalar.yaml", b"just some words\n", Position::Known);
     assert_eq!(pos, Some((1, 1)), "{msg}");
     assert_mentions("scalar", &msg, &["mapping"]);
     assert_mentions("scalar", &msg, &["string"]);
@@ -307,14 +232,8 @@ fn duplicate_keys() {
     let (msg, pos) = refused("duplicate", "dup.yaml", text, Position::Known);
     assert_eq!(pos.map(|p| p.0), Some(6), "{msg}");
     assert_mentions("duplicate", &msg, &["duplicate"]);
-    assert!(
-        msg.contains("main"),
-        "duplicate: message should name the key: {msg}"
-    );
-    assert!(
-        !msg.contains("DuplicateKeyPolicy"),
-        "duplicate: message leaks a library option: {msg}"
-    );
+    assert!(msg.contains("main"), "duplicate: message should name the key: {msg}");
+    assert!(!msg.contains("DuplicateKeyPolicy"), "duplicate: message leaks a library option: {msg}");
 }
 
 #[test]
@@ -340,48 +259,21 @@ fn billion_laughs() {
         text.push_str(&format!("a{i}: &a{i} [{refs}]\n"));
     }
     text.push_str("trees:\n  main:\n    wait: 1\n");
-    let (msg, _) = refused(
-        "billion-laughs",
-        "bomb.yaml",
-        text.as_bytes(),
-        Position::Known,
-    );
-    assert_mentions(
-        "billion-laughs",
-        &msg,
-        &["alias", "anchor", "nodes", "limit"],
-    );
-    assert!(
-        !msg.contains("{ "),
-        "billion-laughs: message shows a Rust debug value: {msg}"
-    );
-    assert!(
-        !msg.trim_end().ends_with("(used"),
-        "billion-laughs: message is cut off: {msg}"
-    );
+    let (msg, _) = refused("billion-laughs", "bomb.yaml", text.as_bytes(), Position::Known);
+    assert_mentions("billion-laughs", &msg, &["alias", "anchor", "nodes", "limit"]);
+    assert!(!msg.contains("{ "), "billion-laughs: message shows a Rust debug value: {msg}");
+    assert!(!msg.trim_end().ends_with("(used"), "billion-laughs: message is cut off: {msg}");
     let opens = msg.matches('(').count();
     let closes = msg.matches(')').count();
-    assert_eq!(
-        opens, closes,
-        "billion-laughs: unbalanced parentheses (truncated message?): {msg}"
-    );
+    assert_eq!(opens, closes, "billion-laughs: unbalanced parentheses (truncated message?): {msg}");
 }
 
 #[test]
 fn deep_flow_nesting() {
     let text = "[".repeat(200_000);
-    let (msg, pos) = refused(
-        "flow-nesting",
-        "flow.yaml",
-        text.as_bytes(),
-        Position::Known,
-    );
+    let (msg, pos) = refused("flow-nesting", "flow.yaml", text.as_bytes(), Position::Known);
     assert_eq!(pos.map(|p| p.0), Some(1), "{msg}");
-    assert_mentions(
-        "flow-nesting",
-        &msg,
-        &["nest", "recursion", "deep", "limit"],
-    );
+    assert_mentions("flow-nesting", &msg, &["nest", "recursion", "deep", "limit"]);
 }
 
 #[test]
@@ -391,17 +283,9 @@ fn deep_block_mappings() {
         text.push_str(&"  ".repeat(i));
         text.push_str("a:\n");
     }
-    let (msg, _) = refused(
-        "block-nesting",
-        "deep.yaml",
-        text.as_bytes(),
-        Position::Known,
-    );
+    let (msg, _) = refused("block-nesting", "deep.yaml", text.as_bytes(), Position::Known);
     assert_mentions("block-nesting", &msg, &["nest", "deep", "depth", "levels"]);
-    assert!(
-        !msg.contains("{ "),
-        "block-nesting: message shows a Rust debug value: {msg}"
-    );
+    assert!(!msg.contains("{ "), "block-nesting: message shows a Rust debug value: {msg}");
 }
 
 #[test]
@@ -422,21 +306,13 @@ fn five_megabyte_scalar() {
 fn random_binary() {
     let bytes = xorshift_bytes(64 * 1024, 0x9E37_79B9_7F4A_7C15);
     let (msg, _) = refused("random-binary", "random.bin", &bytes, Position::Known);
-    assert_mentions(
-        "random-binary",
-        &msg,
-        &["UTF-8", "binary", "control character"],
-    );
+    assert_mentions("random-binary", &msg, &["UTF-8", "binary", "control character"]);
 }
 
 #[test]
 fn invalid_utf8() {
-    let (msg, pos) = refused(
-        "invalid-utf8",
-        "latin1.yaml",
-        b"trees:\n  main:\n    wait: \"caf\xe9\"\n",
-        Position::Known,
-    );
+    let (msg, pos) =
+        refused("invalid-utf8", "latin1.yaml", b"trees:\n  main:\n    wait: \"caf\xe9\"\n", Position::Known);
     assert_eq!(pos, Some((3, 15)), "{msg}");
     assert_mentions("invalid-utf8", &msg, &["UTF-8"]);
 }
@@ -447,11 +323,7 @@ fn nonexistent_path() {
     let path = dir.0.join("no-such-tree.yaml");
     let out = check(&dir, "nonexistent", &path);
     let (msg, _) = assert_refused("nonexistent", &path, &out, Position::None);
-    assert_mentions(
-        "nonexistent",
-        &msg,
-        &["cannot read", "no such file", "not found"],
-    );
+    assert_mentions("nonexistent", &msg, &["cannot read", "no such file", "not found"]);
 }
 
 #[test]

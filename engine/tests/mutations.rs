@@ -24,9 +24,7 @@ const HANG_GUARD: Duration = Duration::from_secs(20);
 
 /// `trees/` at the workspace root.
 fn trees_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("..")
-        .join("trees")
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join("trees")
 }
 
 /// A shipped tree file: its path and its path relative to `trees/`.
@@ -42,23 +40,15 @@ fn shipped_files() -> Vec<Shipped> {
     let mut out = vec![];
     for entry in glob::glob(&pattern).expect("glob pattern") {
         let path = entry.expect("glob entry");
-        let rel = path
-            .strip_prefix(&root)
-            .expect("under trees/")
-            .to_path_buf();
+        let rel = path.strip_prefix(&root).expect("under trees/").to_path_buf();
         if rel.starts_with("tests") {
             continue;
         }
-        let text = std::fs::read_to_string(&path)
-            .unwrap_or_else(|e| panic!("read {}: {e}", path.display()));
+        let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("read {}: {e}", path.display()));
         out.push(Shipped { path, rel, text });
     }
     out.sort_by(|a, b| a.rel.cmp(&b.rel));
-    assert!(
-        !out.is_empty(),
-        "no shipped tree files under {}",
-        root.display()
-    );
+    assert!(!out.is_empty(), "no shipped tree files under {}", root.display());
     out
 }
 
@@ -136,12 +126,7 @@ fn mutate(file: usize, text: &str) -> Vec<Mutant> {
             }
         }
         if t != text {
-            out.push(Mutant {
-                file,
-                line: line + 1,
-                what,
-                text: t,
-            });
+            out.push(Mutant { file, line: line + 1, what, text: t });
         }
     };
     for (i, &full) in lines.iter().enumerate() {
@@ -150,11 +135,7 @@ fn mutate(file: usize, text: &str) -> Vec<Mutant> {
             None => (full, ""),
         };
         push(i, "delete the line".into(), &[]);
-        push(
-            i,
-            "duplicate the line".into(),
-            &[format!("{body}\n"), full.to_owned()],
-        );
+        push(i, "duplicate the line".into(), &[format!("{body}\n"), full.to_owned()]);
         push(i, "indent by 2 spaces".into(), &[format!("  {full}")]);
         let dedented = body.strip_prefix("  ").or_else(|| body.strip_prefix(' '));
         if let Some(d) = dedented {
@@ -164,11 +145,7 @@ fn mutate(file: usize, text: &str) -> Vec<Mutant> {
         for (s, e) in words(body) {
             let w = &body[s..e];
             let what = format!("replace word `{w}` (column {}) with `xqzzy`", s + 1);
-            push(
-                i,
-                what,
-                &[format!("{}xqzzy{}{eol}", &body[..s], &body[e..])],
-            );
+            push(i, what, &[format!("{}xqzzy{}{eol}", &body[..s], &body[e..])]);
         }
         for (s, e) in numbers(body) {
             let n = &body[s..e];
@@ -200,9 +177,8 @@ struct TempDir(PathBuf);
 impl TempDir {
     fn new(tag: &str) -> Self {
         static N: AtomicUsize = AtomicUsize::new(0);
-        let nanos = std::time::SystemTime::now()
-            .duration_since(std::time::UNIX_EPOCH)
-            .map_or(0, |d| d.as_nanos());
+        let nanos =
+            std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos());
         let dir = std::env::temp_dir().join(format!(
             "sparta-mutations-{tag}-{}-{nanos}-{}",
             std::process::id(),
@@ -274,11 +250,7 @@ fn no_single_line_mutant_panics_the_library() {
         eprintln!(
             "mutants of {:<20} (original {}): {:>4} accepted, {:>4} refused",
             f.rel.display(),
-            if original {
-                "accepted"
-            } else {
-                "refused on its own"
-            },
+            if original { "accepted" } else { "refused on its own" },
             tally.accepted,
             tally.refused
         );
@@ -294,12 +266,7 @@ fn no_single_line_mutant_panics_the_library() {
         start.elapsed().as_secs_f64()
     );
     assert!(total.accepted + total.refused > 0, "no mutants generated");
-    assert!(
-        panics.is_empty(),
-        "{} mutants panicked:\n{}",
-        panics.len(),
-        panics.join("\n")
-    );
+    assert!(panics.is_empty(), "{} mutants panicked:\n{}", panics.len(), panics.join("\n"));
     assert!(
         unclear.is_empty(),
         "{} refusals without a usable diagnostic:\n{}",
@@ -331,19 +298,13 @@ fn diagnostics_problem(
             match std::fs::read_to_string(&d.path) {
                 Ok(t) => t,
                 Err(_) => {
-                    return Some(format!(
-                        "names a file that cannot be read: {}",
-                        d.headline()
-                    ));
+                    return Some(format!("names a file that cannot be read: {}", d.headline()));
                 }
             }
         };
         let lines = text.split_inclusive('\n').count().max(1);
         if d.pos.line as usize > lines + 1 || d.pos.col == 0 {
-            return Some(format!(
-                "position outside the file ({lines} lines): {}",
-                d.headline()
-            ));
+            return Some(format!("position outside the file ({lines} lines): {}", d.headline()));
         }
     }
     None
@@ -390,26 +351,15 @@ fn no_mutant_of_an_included_file_panics_its_includers() {
     }
     eprintln!(
         "included files {:?} through entries {:?}: {} loads, {} accepted, {} refused, {} panicked, in {:.2} s",
-        included
-            .iter()
-            .map(|&i| files[i].rel.display().to_string())
-            .collect::<Vec<_>>(),
-        entries
-            .iter()
-            .map(|&i| files[i].rel.display().to_string())
-            .collect::<Vec<_>>(),
+        included.iter().map(|&i| files[i].rel.display().to_string()).collect::<Vec<_>>(),
+        entries.iter().map(|&i| files[i].rel.display().to_string()).collect::<Vec<_>>(),
         tally.accepted + tally.refused + panics.len(),
         tally.accepted,
         tally.refused,
         panics.len(),
         start.elapsed().as_secs_f64()
     );
-    assert!(
-        panics.is_empty(),
-        "{} loads panicked:\n{}",
-        panics.len(),
-        panics.join("\n")
-    );
+    assert!(panics.is_empty(), "{} loads panicked:\n{}", panics.len(), panics.join("\n"));
 }
 
 /// Run `sparta check path` with the hang guard; (exit code, stderr). Stderr goes to a file so a
@@ -433,17 +383,13 @@ fn run_check(dir: &Path, path: &Path) -> (Option<i32>, String, Duration) {
             None if start.elapsed() > HANG_GUARD => {
                 let _ = child.kill();
                 let _ = child.wait();
-                panic!(
-                    "`sparta check {}` did not finish within {HANG_GUARD:?} (killed)",
-                    path.display()
-                );
+                panic!("`sparta check {}` did not finish within {HANG_GUARD:?} (killed)", path.display());
             }
             None => std::thread::sleep(Duration::from_millis(5)),
         }
     };
     let elapsed = start.elapsed();
-    let stderr =
-        String::from_utf8_lossy(&std::fs::read(&err_path).expect("read stderr")).into_owned();
+    let stderr = String::from_utf8_lossy(&std::fs::read(&err_path).expect("read stderr")).into_owned();
     (status.code(), stderr, elapsed)
 }
 
@@ -454,11 +400,7 @@ fn run_check(dir: &Path, path: &Path) -> (Option<i32>, String, Duration) {
 fn sampled_mutants_through_the_binary() {
     let files = shipped_files();
     let registry = sparta_engine::default_registry();
-    let all: Vec<Mutant> = files
-        .iter()
-        .enumerate()
-        .flat_map(|(i, f)| mutate(i, &f.text))
-        .collect();
+    let all: Vec<Mutant> = files.iter().enumerate().flat_map(|(i, f)| mutate(i, &f.text)).collect();
     let mut state: u64 = 0x2545_F491_4F6C_DD1D;
     let mut picked: Vec<usize> = vec![];
     while picked.len() < BINARY_SAMPLE.min(all.len()) {
@@ -484,10 +426,7 @@ fn sampled_mutants_through_the_binary() {
         std::fs::write(&target, &m.text).expect("write mutant");
         let (code, stderr, elapsed) = run_check(&dir.0, &target);
         slowest = slowest.max(elapsed);
-        assert!(
-            !stderr.contains("panicked"),
-            "{label}: binary panicked:\n{stderr}"
-        );
+        assert!(!stderr.contains("panicked"), "{label}: binary panicked:\n{stderr}");
         match code {
             Some(0) => ok += 1,
             Some(2) => {
@@ -499,11 +438,7 @@ fn sampled_mutants_through_the_binary() {
             }
             other => panic!("{label}: exit code {other:?} (expected 0 or 2):\n{stderr}"),
         }
-        assert_eq!(
-            code == Some(0),
-            library,
-            "{label}: binary and library disagree:\n{stderr}"
-        );
+        assert_eq!(code == Some(0), library, "{label}: binary and library disagree:\n{stderr}");
     }
     eprintln!(
         "binary sample: {} of {} mutants, {ok} accepted (exit 0), {bad} refused (exit 2), slowest {:.1} ms",
@@ -516,10 +451,7 @@ fn sampled_mutants_through_the_binary() {
 #[test]
 fn mutation_helpers() {
     assert_eq!(words("  - wait: \"{seconds}\""), vec![(4, 8), (12, 19)]);
-    assert_eq!(
-        numbers("with: { key: energy, by: -1 } 0.5 3"),
-        vec![(25, 27), (30, 33), (34, 35)]
-    );
+    assert_eq!(numbers("with: { key: energy, by: -1 } 0.5 3"), vec![(25, 27), (30, 33), (34, 35)]);
     let ms = mutate(0, "a: 1\nb: 2\n");
     let texts: Vec<&str> = ms.iter().map(|m| m.text.as_str()).collect();
     assert!(texts.contains(&"b: 2\n"), "{texts:?}");
@@ -528,8 +460,5 @@ fn mutation_helpers() {
     assert!(texts.contains(&"\ta: 1\nb: 2\n"), "{texts:?}");
     assert!(texts.contains(&"xqzzy: 1\nb: 2\n"), "{texts:?}");
     assert!(texts.contains(&"a: text\nb: 2\n"), "{texts:?}");
-    assert!(
-        !texts.contains(&"a: 1\nb: 2\n"),
-        "an unchanged mutant: {texts:?}"
-    );
+    assert!(!texts.contains(&"a: 1\nb: 2\n"), "an unchanged mutant: {texts:?}");
 }

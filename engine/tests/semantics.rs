@@ -27,10 +27,9 @@ fn compile(yaml: &str) -> Arc<Program> {
     let reg = sparta_engine::default_registry();
     match program_from_str(Path::new("t.yaml"), yaml, &reg) {
         Ok(p) => Arc::new(p),
-        Err(d) => panic!(
-            "tree does not compile:\n{}",
-            d.iter().map(|x| x.render()).collect::<Vec<_>>().join("\n")
-        ),
+        Err(d) => {
+            panic!("tree does not compile:\n{}", d.iter().map(|x| x.render()).collect::<Vec<_>>().join("\n"))
+        }
     }
 }
 
@@ -89,10 +88,7 @@ fn segment(path: &str) -> &str {
 /// A mission over `yaml` where leaves are replaced by [`Probe`]s: a probe `name` stands for every
 /// (non-hidden) leaf whose path ends in `name` and for its `retry`/`repeat` copies (`name#2`, …),
 /// unless a probe names that copy itself. The counts come back in the order given.
-fn probed<const N: usize>(
-    yaml: &str,
-    probes: [(&str, &'static [Status]); N],
-) -> (Mission, [Arc<Counts>; N]) {
+fn probed<const N: usize>(yaml: &str, probes: [(&str, &'static [Status]); N]) -> (Mission, [Arc<Counts>; N]) {
     let program = compile(yaml);
     let counts: [Arc<Counts>; N] = std::array::from_fn(|_| Arc::default());
     let mut used = [false; N];
@@ -108,11 +104,7 @@ fn probed<const N: usize>(
             .position(|(p, _)| *p == seg)
             .or_else(|| probes.iter().position(|(p, _)| *p == base))?;
         used[i] = true;
-        Some(Box::new(Probe {
-            counts: counts[i].clone(),
-            script: probes[i].1,
-            step: 0,
-        }))
+        Some(Box::new(Probe { counts: counts[i].clone(), script: probes[i].1, step: 0 }))
     })
     .expect("mission builds");
     for (i, (name, _)) in probes.iter().enumerate() {
@@ -140,12 +132,7 @@ fn run_to_end(m: &mut Mission, max_ticks: u64) -> (Status, u64) {
 /// Tick `n` times, asserting the root keeps running.
 fn tick_running(m: &mut Mission, n: usize) {
     for _ in 0..n {
-        assert_eq!(
-            m.tick(DT),
-            Running,
-            "tick {} should keep the tree running",
-            m.ticks()
-        );
+        assert_eq!(m.tick(DT), Running, "tick {} should keep the tree running", m.ticks());
     }
 }
 
@@ -154,40 +141,25 @@ fn int(m: &Mission, key: &str) -> Option<i64> {
 }
 
 fn set_bool(m: &mut Mission, key: &str, value: bool) {
-    assert!(
-        m.blackboard_mut().set_by_name(key, Value::Bool(value)),
-        "no key `{key}`"
-    );
+    assert!(m.blackboard_mut().set_by_name(key, Value::Bool(value)), "no key `{key}`");
 }
 
 /// Paths of the leaves halted at the last tick.
 fn halted(m: &Mission) -> Vec<String> {
-    m.trace()
-        .halted
-        .iter()
-        .map(|&id| m.program().leaf_node(id).path.clone())
-        .collect()
+    m.trace().halted.iter().map(|&id| m.program().leaf_node(id).path.clone()).collect()
 }
 
 /// Paths of the leaves ticked at the last tick, in order.
 fn ticked(m: &Mission) -> Vec<String> {
-    m.trace()
-        .ticked
-        .iter()
-        .map(|&(id, _)| m.program().leaf_node(id).path.clone())
-        .collect()
+    m.trace().ticked.iter().map(|&(id, _)| m.program().leaf_node(id).path.clone()).collect()
 }
 
 /// The shape node at `path`.
 fn node(m: &Mission, path: &str) -> NodeId {
-    m.program()
-        .shape
-        .iter()
-        .position(|n| n.path == path)
-        .unwrap_or_else(|| {
-            let all: Vec<&str> = m.program().shape.iter().map(|n| n.path.as_str()).collect();
-            panic!("no node `{path}`; nodes: {all:?}")
-        })
+    m.program().shape.iter().position(|n| n.path == path).unwrap_or_else(|| {
+        let all: Vec<&str> = m.program().shape.iter().map(|n| n.path.as_str()).collect();
+        panic!("no node `{path}`; nodes: {all:?}")
+    })
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -211,11 +183,7 @@ trees:
     assert_eq!(m.tick(DT), Running);
     assert_eq!((int(&m, "a"), int(&m, "b")), (Some(1), None));
     assert_eq!(m.tick(DT), Running);
-    assert_eq!(
-        ticked(&m),
-        ["main/wait"],
-        "the sequence resumes at the wait, not at the start"
-    );
+    assert_eq!(ticked(&m), ["main/wait"], "the sequence resumes at the wait, not at the start");
     assert_eq!((int(&m, "a"), int(&m, "b")), (Some(1), None));
     assert_eq!(m.tick(DT), Success);
     assert_eq!(m.ticks(), 3);
@@ -237,17 +205,9 @@ trees:
     );
     for t in 1..=3 {
         assert_eq!(m.tick(DT), Running);
-        assert_eq!(
-            ticked(&m),
-            ["main/gate", "main/work"],
-            "tick {t}: the check runs every tick"
-        );
+        assert_eq!(ticked(&m), ["main/gate", "main/work"], "tick {t}: the check runs every tick");
     }
-    assert_eq!(
-        (work.ticks(), work.starts(), work.halts()),
-        (3, 1, 0),
-        "started once, resumed twice"
-    );
+    assert_eq!((work.ticks(), work.starts(), work.halts()), (3, 1, 0), "started once, resumed twice");
 
     set_bool(&mut m, "go", false);
     assert_eq!(m.tick(DT), Failure);
@@ -289,11 +249,7 @@ trees:
     set_bool(&mut m, "stop_now", false);
     for _ in 0..5 {
         assert_eq!(m.tick(DT), Running);
-        assert!(
-            halted(&m).is_empty(),
-            "tick {}: nothing else is halted",
-            m.ticks()
-        );
+        assert!(halted(&m).is_empty(), "tick {}: nothing else is halted", m.ticks());
     }
     assert_eq!((cruise.ticks(), cruise.halts()), (3, 1));
     assert_eq!((after.ticks(), after.starts(), after.halts()), (6, 1, 0));
@@ -323,10 +279,7 @@ trees:
     assert_eq!(halted(&m), ["main/cruise"]);
     tick_running(&mut m, 2);
     assert!(halted(&m).is_empty());
-    assert_eq!(
-        (cruise.halts(), brake.ticks(), brake.starts(), brake.halts()),
-        (1, 3, 1, 0)
-    );
+    assert_eq!((cruise.halts(), brake.ticks(), brake.starts(), brake.halts()), (1, 3, 1, 0));
 
     // And back: brake is halted at tick 6, cruise starts afresh (not resumed).
     set_bool(&mut m, "obstacle", false);
@@ -362,22 +315,11 @@ trees:
       - {{action: running, name: after}}
 "#
     );
-    let (mut m, counts) = probed(
-        &yaml,
-        [("first", first), ("second", second), ("after", &[Running])],
-    );
+    let (mut m, counts) = probed(&yaml, [("first", first), ("second", second), ("after", &[Running])]);
     tick_running(&mut m, 2);
-    assert_eq!(
-        counts[2].ticks(),
-        0,
-        "the parallel is undecided for two ticks"
-    );
+    assert_eq!(counts[2].ticks(), 0, "the parallel is undecided for two ticks");
     tick_running(&mut m, 1);
-    assert_eq!(
-        counts[2].ticks(),
-        1,
-        "tick 3 decides the parallel and moves on"
-    );
+    assert_eq!(counts[2].ticks(), 1, "tick 3 decides the parallel and moves on");
     let at_decision = halted(&m);
     tick_running(&mut m, 3);
     assert!(halted(&m).is_empty());
@@ -390,8 +332,7 @@ const RUN_RUN_FAIL: &[Status] = &[Running, Running, Failure];
 #[test]
 fn parallel_any_halts_the_sibling_that_ran_at_the_tick_another_succeeded() {
     // Rule 2: `first` is ticked at tick 3 (returns running), then `second` succeeds.
-    let ([first, second, _], halted_now) =
-        race_in_sequence("any", "sequence", &[Running], RUN_RUN_SUCCEED);
+    let ([first, second, _], halted_now) = race_in_sequence("any", "sequence", &[Running], RUN_RUN_SUCCEED);
     assert_eq!(halted_now, ["main/parallel/first"]);
     assert_eq!((first.ticks(), first.halts()), (3, 1));
     assert_eq!((second.ticks(), second.halts()), (3, 0));
@@ -400,8 +341,7 @@ fn parallel_any_halts_the_sibling_that_ran_at_the_tick_another_succeeded() {
 #[test]
 fn parallel_any_halts_the_sibling_it_stopped_ticking_when_another_succeeded() {
     // Rule 1: `first` succeeds at tick 3, so `second` is not ticked at all at that tick.
-    let ([first, second, _], halted_now) =
-        race_in_sequence("any", "sequence", RUN_RUN_SUCCEED, &[Running]);
+    let ([first, second, _], halted_now) = race_in_sequence("any", "sequence", RUN_RUN_SUCCEED, &[Running]);
     assert_eq!(halted_now, ["main/parallel/second"]);
     assert_eq!((first.ticks(), first.halts()), (3, 0));
     assert_eq!((second.ticks(), second.halts()), (2, 1));
@@ -409,8 +349,7 @@ fn parallel_any_halts_the_sibling_it_stopped_ticking_when_another_succeeded() {
 
 #[test]
 fn parallel_all_failure_halts_the_running_sibling_at_that_tick() {
-    let ([first, second, _], halted_now) =
-        race_in_sequence("all", "fallback", &[Running], RUN_RUN_FAIL);
+    let ([first, second, _], halted_now) = race_in_sequence("all", "fallback", &[Running], RUN_RUN_FAIL);
     assert_eq!(halted_now, ["main/parallel/first"]);
     assert_eq!((first.ticks(), first.halts()), (3, 1));
     assert_eq!((second.ticks(), second.halts()), (3, 0));
@@ -429,10 +368,7 @@ fn assert_timed_out(m: &Mission, slow: &Counts) {
     );
     assert_eq!((slow.ticks(), slow.halts()), (TIMEOUT_TICK as usize, 1));
     let notes: Vec<&str> = m.trace().notes.iter().map(|(_, n)| n.as_str()).collect();
-    assert!(
-        notes.iter().any(|n| n.contains("timed out")),
-        "notes: {notes:?}"
-    );
+    assert!(notes.iter().any(|n| n.contains("timed out")), "notes: {notes:?}");
 }
 
 #[test]
@@ -467,16 +403,9 @@ trees:
     );
     tick_running(&mut m, TIMEOUT_TICK as usize);
     assert_timed_out(&m, &slow);
-    assert_eq!(
-        recover.ticks(),
-        1,
-        "the fallback moves on at the timeout tick"
-    );
+    assert_eq!(recover.ticks(), 1, "the fallback moves on at the timeout tick");
     tick_running(&mut m, 3);
-    assert_eq!(
-        (slow.ticks(), slow.halts(), recover.ticks()),
-        (TIMEOUT_TICK as usize, 1, 4)
-    );
+    assert_eq!((slow.ticks(), slow.halts(), recover.ticks()), (TIMEOUT_TICK as usize, 1, 4));
 }
 
 #[test]
@@ -495,11 +424,7 @@ trees:
     );
     assert_eq!(run_to_end(&mut m, 20), (Failure, TIMEOUT_TICK));
     assert_timed_out(&m, &slow);
-    assert_eq!(
-        slow.starts(),
-        1,
-        "slow kept running across the reactive re-walks"
-    );
+    assert_eq!(slow.starts(), 1, "slow kept running across the reactive re-walks");
 }
 
 #[test]
@@ -591,11 +516,7 @@ trees:
     retry: 3
     do: {action: fail, name: flaky}
 "#,
-        [
-            ("flaky", &[Running, Failure]),
-            ("flaky#2", &[Success]),
-            ("flaky#3", &[Success]),
-        ],
+        [("flaky", &[Running, Failure]), ("flaky#2", &[Success]), ("flaky#3", &[Success])],
     );
     // Tick 1: attempt 1 runs. Tick 2: attempt 1 fails, attempt 2 starts and succeeds at once.
     assert_eq!(run_to_end(&mut m, 5), (Success, 2));
@@ -668,21 +589,13 @@ trees:
         let mut m = mission(yaml);
         set_bool(&mut m, "flag", flag);
         assert_eq!(run_to_end(&mut m, 5), (Success, 1), "flag {flag}");
-        assert_eq!(
-            (int(&m, "took_then"), int(&m, "took_else")),
-            (then, otherwise),
-            "flag {flag}"
-        );
+        assert_eq!((int(&m, "took_then"), int(&m, "took_else")), (then, otherwise), "flag {flag}");
     }
 }
 
 #[test]
 fn invert_force_success_and_force_failure_map_statuses() {
-    let leaf = [
-        ("succeed", Success),
-        ("fail", Failure),
-        ("running", Running),
-    ];
+    let leaf = [("succeed", Success), ("fail", Failure), ("running", Running)];
     let table = [
         ("invert", [Failure, Success, Running]),
         ("force_success", [Success, Success, Running]),
@@ -690,9 +603,7 @@ fn invert_force_success_and_force_failure_map_statuses() {
     ];
     for (decorator, expected) in table {
         for ((action, child), want) in leaf.iter().zip(expected) {
-            let mut m = mission(&format!(
-                "trees:\n  main:\n    {decorator}: {{action: {action}}}\n"
-            ));
+            let mut m = mission(&format!("trees:\n  main:\n    {decorator}: {{action: {action}}}\n"));
             assert_eq!(m.tick(DT), want, "{decorator} of {child}");
         }
     }
@@ -724,11 +635,7 @@ trees:
     // apples: 2 + 10 (by read from `step`); pears: the default 1.
     assert_eq!(run_to_end(&mut m, 5), (Success, 1));
     assert_eq!((int(&m, "apples"), int(&m, "pears")), (Some(12), Some(1)));
-    assert_eq!(
-        m.blackboard().get_by_name("counter"),
-        None,
-        "parameters are not blackboard keys"
-    );
+    assert_eq!(m.blackboard().get_by_name("counter"), None, "parameters are not blackboard keys");
     assert_eq!(m.blackboard().get_by_name("by"), None);
 }
 
@@ -765,10 +672,7 @@ trees:
     );
     assert_eq!((slow.ticks(), fast.ticks()), (2, 2));
     m.halt_all();
-    assert!(
-        m.trace().halted.is_empty(),
-        "nothing is left running to halt"
-    );
+    assert!(m.trace().halted.is_empty(), "nothing is left running to halt");
     assert_eq!((slow.halts(), fast.halts()), (1, 0));
 }
 
@@ -805,27 +709,18 @@ trees:
     let [root, first, second, third] =
         ["main", "main/first", "main/second", "main/third"].map(|p| node(&m, p));
     assert_eq!(root, 0, "the root is the first node (preorder)");
-    assert!(
-        m.node_statuses().iter().all(Option::is_none),
-        "nothing ticked yet"
-    );
+    assert!(m.node_statuses().iter().all(Option::is_none), "nothing ticked yet");
 
     let s = m.tick(DT);
     let st = m.node_statuses();
     assert_eq!(st[root], Some(s));
-    assert_eq!(
-        [st[first], st[second], st[third]],
-        [Some(Success), Some(Running), None]
-    );
+    assert_eq!([st[first], st[second], st[third]], [Some(Success), Some(Running), None]);
 
     // The sequence resumes at `second`: `first` is not ticked again.
     let s = m.tick(DT);
     let st = m.node_statuses();
     assert_eq!(st[root], Some(s));
-    assert_eq!(
-        [st[first], st[second], st[third]],
-        [None, Some(Running), None]
-    );
+    assert_eq!([st[first], st[second], st[third]], [None, Some(Running), None]);
 }
 
 #[test]
@@ -842,17 +737,10 @@ fn the_root_node_status_equals_the_tick_status_for_every_construct() {
         "force_failure: {wait: 0.1}",
     ];
     for body in trees {
-        let mut m = mission(&format!(
-            "blackboard: {{count: 0}}\ntrees:\n  main:\n    {body}\n"
-        ));
+        let mut m = mission(&format!("blackboard: {{count: 0}}\ntrees:\n  main:\n    {body}\n"));
         for _ in 0..10 {
             let s = m.tick(DT);
-            assert_eq!(
-                m.node_statuses()[0],
-                Some(s),
-                "tick {} of `{body}`",
-                m.ticks()
-            );
+            assert_eq!(m.node_statuses()[0], Some(s), "tick {} of `{body}`", m.ticks());
             if s.is_done() {
                 break;
             }

@@ -167,6 +167,10 @@ impl Leaf for Constant {
     fn tick(&mut self, _ctx: &mut TickCtx<'_>) -> Status {
         self.0
     }
+
+    fn constant(&self) -> Option<Status> {
+        Some(self.0)
+    }
 }
 
 struct IsTrue {
@@ -286,7 +290,11 @@ mod tests {
         let mut bb = Blackboard::new(BlackboardLayout::new());
         let args = Args::new().with_input("seconds", Input::Literal(Value::Float(0.3)));
         let mut w = build("wait", &args);
-        assert_eq!(w.tick(&mut ctx(&mut bb, 5.0, false)), Status::Running, "time before the start is ignored");
+        assert_eq!(
+            w.tick(&mut ctx(&mut bb, 5.0, false)),
+            Status::Running,
+            "time before the start is ignored"
+        );
         assert_eq!(w.tick(&mut ctx(&mut bb, 0.1, true)), Status::Running);
         assert_eq!(w.tick(&mut ctx(&mut bb, 0.1, true)), Status::Running);
         assert_eq!(w.tick(&mut ctx(&mut bb, 0.1, true)), Status::Success);
@@ -338,7 +346,9 @@ mod tests {
     #[test]
     fn reference_lists_every_leaf_with_its_parameters() {
         let md = Registry::with_core().reference_markdown();
-        for name in ["succeed", "fail", "running", "always", "never", "is_true", "set", "increment", "log", "wait"] {
+        for name in
+            ["succeed", "fail", "running", "always", "never", "is_true", "set", "increment", "log", "wait"]
+        {
             assert!(md.contains(&format!("### `{name}`")), "{name} missing");
         }
         assert!(md.contains("| `seconds` | in | float | s | required |"));

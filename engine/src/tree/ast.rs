@@ -58,23 +58,59 @@ pub struct Node {
 /// Every node kind of the format.
 #[derive(Debug, Clone, PartialEq)]
 pub enum NodeKind {
-    Sequence { reactive: bool, children: Vec<Node> },
-    Fallback { reactive: bool, children: Vec<Node> },
-    Parallel { policy: Policy, children: Vec<Node> },
-    If { condition: Box<Node>, then: Box<Node>, otherwise: Option<Box<Node>> },
-    While { condition: Box<Node>, body: Vec<Node> },
+    Sequence {
+        reactive: bool,
+        children: Vec<Node>,
+    },
+    Fallback {
+        reactive: bool,
+        children: Vec<Node>,
+    },
+    Parallel {
+        policy: Policy,
+        children: Vec<Node>,
+    },
+    If {
+        condition: Box<Node>,
+        then: Box<Node>,
+        otherwise: Option<Box<Node>>,
+    },
+    While {
+        condition: Box<Node>,
+        body: Vec<Node>,
+    },
     Invert(Box<Node>),
     ForceSuccess(Box<Node>),
     ForceFailure(Box<Node>),
-    Timeout { seconds: f64, child: Box<Node> },
-    Retry { attempts: u32, child: Box<Node> },
+    Timeout {
+        seconds: f64,
+        child: Box<Node>,
+    },
+    Retry {
+        attempts: u32,
+        child: Box<Node>,
+    },
     /// `times: None` repeats forever.
-    Repeat { times: Option<u32>, child: Box<Node> },
-    Wait { seconds: Arg },
+    Repeat {
+        times: Option<u32>,
+        child: Box<Node>,
+    },
+    Wait {
+        seconds: Arg,
+    },
     WaitForever,
-    Leaf { role: Role, leaf: String, args: Vec<NamedArg> },
-    Check { expr: String },
-    Subtree { tree: String, args: Vec<NamedArg> },
+    Leaf {
+        role: Role,
+        leaf: String,
+        args: Vec<NamedArg>,
+    },
+    Check {
+        expr: String,
+    },
+    Subtree {
+        tree: String,
+        args: Vec<NamedArg>,
+    },
 }
 
 impl NodeKind {

@@ -118,7 +118,8 @@ pub fn compile(set: &TreeSet, registry: &Registry) -> Result<Program, Vec<Diagno
         if !c.writes.contains(&key) && !initialised.contains(&key) && reported.insert(key) {
             let name = c.layout.name(key).to_owned();
             let known: Vec<&str> = c.writes.iter().chain(&initialised).map(|k| c.layout.name(*k)).collect();
-            let d = set.diag(at, format!("blackboard key `{name}` is read here but never written or initialised"));
+            let d = set
+                .diag(at, format!("blackboard key `{name}` is read here but never written or initialised"));
             let d = match did_you_mean(&name, known) {
                 Some(h) => d.with_help(h),
                 None => d.with_help(format!("add `{name}: …` under `blackboard:`")),
@@ -175,15 +176,27 @@ impl Compiler<'_> {
             Err(existing) => {
                 let origin = self.layout.key(name).and_then(|k| self.key_origin.get(&k)).copied();
                 let whence = origin
-                    .map(|o| format!(" (given that type at {}:{})", self.set.sources[o.file].path, o.pos.line))
+                    .map(|o| {
+                        format!(" (given that type at {}:{})", self.set.sources[o.file].path, o.pos.line)
+                    })
                     .unwrap_or_default();
-                self.push(self.set.diag(at, format!("blackboard key `{name}` is {existing}{whence}, but {ty} is used here")));
+                self.push(self.set.diag(
+                    at,
+                    format!("blackboard key `{name}` is {existing}{whence}, but {ty} is used here"),
+                ));
                 None
             }
         }
     }
 
-    fn new_node(&mut self, kind: ShapeKind, label: String, path: String, parent: Option<NodeId>, at: Option<At>) -> Option<NodeId> {
+    fn new_node(
+        &mut self,
+        kind: ShapeKind,
+        label: String,
+        path: String,
+        parent: Option<NodeId>,
+        at: Option<At>,
+    ) -> Option<NodeId> {
         let island = None;
         if self.shape.len() >= MAX_NODES {
             if !self.too_big {
@@ -201,11 +214,29 @@ impl Compiler<'_> {
         Some(id)
     }
 
-    fn add_leaf(&mut self, kind: &str, label: String, recipe: Recipe, writes: Vec<Key>, hidden: bool, path: String, parent: Option<NodeId>, at: Option<At>) -> Option<Behavior<LeafId>> {
+    fn add_leaf(
+        &mut self,
+        kind: &str,
+        label: String,
+        recipe: Recipe,
+        writes: Vec<Key>,
+        hidden: bool,
+        path: String,
+        parent: Option<NodeId>,
+        at: Option<At>,
+    ) -> Option<Behavior<LeafId>> {
         let id = LeafId(self.leaves.len() as u32);
         let node = self.new_node(ShapeKind::Leaf(id), label, path, parent, at)?;
         let stateless = hidden && matches!(recipe, Recipe::Constant(_));
-        self.leaves.push(LeafSlot { kind: kind.to_owned(), node, recipe, writes, hidden, under_race: false, stateless });
+        self.leaves.push(LeafSlot {
+            kind: kind.to_owned(),
+            node,
+            recipe,
+            writes,
+            hidden,
+            under_race: false,
+            stateless,
+        });
         Some(Behavior::Action(id))
     }
 
@@ -214,19 +245,36 @@ impl Compiler<'_> {
         self.add_leaf(kind, kind.to_owned(), recipe, vec![], true, path, Some(parent), None)
     }
 
-    fn def_body(&mut self, def: &ast::TreeDef, scope: &Scope, parent: Option<NodeId>, path: String) -> Option<Behavior<LeafId>> {
+    fn def_body(
+        &mut self,
+        def: &ast::TreeDef,
+        scope: &Scope,
+        parent: Option<NodeId>,
+        path: String,
+    ) -> Option<Behavior<LeafId>> {
         self.node(&def.body, scope, parent, path)
     }
 
     /// Children with their path segments (name or kind; repeats get `#2`, `#3`, …).
-    fn children(&mut self, children: &[ast::Node], scope: &Scope, parent: NodeId) -> Option<Vec<Behavior<LeafId>>> {
+    fn children(
+        &mut self,
+        children: &[ast::Node],
+        scope: &Scope,
+        parent: NodeId,
+    ) -> Option<Vec<Behavior<LeafId>>> {
         let base = self.shape[parent].path.clone();
         let parents = vec![parent; children.len()];
         self.children_under(children, scope, &parents, &base)
     }
 
     /// Children, each under its own shape parent, with segments deduplicated across all of them.
-    fn children_under(&mut self, children: &[ast::Node], scope: &Scope, parents: &[NodeId], base: &str) -> Option<Vec<Behavior<LeafId>>> {
+    fn children_under(
+        &mut self,
+        children: &[ast::Node],
+        scope: &Scope,
+        parents: &[NodeId],
+        base: &str,
+    ) -> Option<Vec<Behavior<LeafId>>> {
         let mut counts: HashMap<String, usize> = HashMap::new();
         let mut out = Vec::with_capacity(children.len());
         let mut ok = true;
@@ -245,8 +293,20 @@ impl Compiler<'_> {
 
     /// `reactive_sequence` / `reactive_fallback`: bonsai's memoryless composite over children
     /// that keep their state across ticks (see the module doc).
-    fn reactive(&mut self, select: bool, n: &ast::Node, children: &[ast::Node], scope: &Scope, parent: Option<NodeId>, path: String) -> Option<Behavior<LeafId>> {
-        let kind = if select { ShapeKind::Fallback { reactive: true } } else { ShapeKind::Sequence { reactive: true } };
+    fn reactive(
+        &mut self,
+        select: bool,
+        n: &ast::Node,
+        children: &[ast::Node],
+        scope: &Scope,
+        parent: Option<NodeId>,
+        path: String,
+    ) -> Option<Behavior<LeafId>> {
+        let kind = if select {
+            ShapeKind::Fallback { reactive: true }
+        } else {
+            ShapeKind::Sequence { reactive: true }
+        };
         let id = self.composite(kind, n.kind.keyword(), n, path, parent)?;
         let base = self.shape[id].path.clone();
         let mut counts: HashMap<String, usize> = HashMap::new();
@@ -288,20 +348,49 @@ impl Compiler<'_> {
         Behavior::Action(id)
     }
 
-    fn composite(&mut self, kind: ShapeKind, word: &str, n: &ast::Node, path: String, parent: Option<NodeId>) -> Option<NodeId> {
+    fn composite(
+        &mut self,
+        kind: ShapeKind,
+        word: &str,
+        n: &ast::Node,
+        path: String,
+        parent: Option<NodeId>,
+    ) -> Option<NodeId> {
         self.new_node(kind, word.to_owned(), path, parent, Some(n.at))
     }
 
-    fn node(&mut self, n: &ast::Node, scope: &Scope, parent: Option<NodeId>, path: String) -> Option<Behavior<LeafId>> {
+    fn node(
+        &mut self,
+        n: &ast::Node,
+        scope: &Scope,
+        parent: Option<NodeId>,
+        path: String,
+    ) -> Option<Behavior<LeafId>> {
         match &n.kind {
-            NodeKind::Sequence { reactive: true, children } => self.reactive(false, n, children, scope, parent, path),
-            NodeKind::Fallback { reactive: true, children } => self.reactive(true, n, children, scope, parent, path),
+            NodeKind::Sequence { reactive: true, children } => {
+                self.reactive(false, n, children, scope, parent, path)
+            }
+            NodeKind::Fallback { reactive: true, children } => {
+                self.reactive(true, n, children, scope, parent, path)
+            }
             NodeKind::Sequence { reactive: false, children } => {
-                let id = self.composite(ShapeKind::Sequence { reactive: false }, n.kind.keyword(), n, path, parent)?;
+                let id = self.composite(
+                    ShapeKind::Sequence { reactive: false },
+                    n.kind.keyword(),
+                    n,
+                    path,
+                    parent,
+                )?;
                 Some(Behavior::Sequence(self.children(children, scope, id)?))
             }
             NodeKind::Fallback { reactive: false, children } => {
-                let id = self.composite(ShapeKind::Fallback { reactive: false }, n.kind.keyword(), n, path, parent)?;
+                let id = self.composite(
+                    ShapeKind::Fallback { reactive: false },
+                    n.kind.keyword(),
+                    n,
+                    path,
+                    parent,
+                )?;
                 Some(Behavior::Select(self.children(children, scope, id)?))
             }
             NodeKind::Parallel { policy, children } => {
@@ -350,23 +439,47 @@ impl Compiler<'_> {
                 })
             }
             NodeKind::Timeout { seconds, child } => {
-                let id = self.new_node(ShapeKind::Race, format!("timeout {seconds} s"), path.clone(), parent, Some(n.at))?;
+                let id = self.new_node(
+                    ShapeKind::Race,
+                    format!("timeout {seconds} s"),
+                    path.clone(),
+                    parent,
+                    Some(n.at),
+                )?;
                 let c = self.node(child, scope, Some(id), format!("{path}/{}", segment(child)));
                 let d = self.hidden("deadline", Recipe::Deadline(*seconds), id);
                 Some(Behavior::Race(vec![c?, d?]))
             }
             NodeKind::Retry { attempts, child } => {
-                let id = self.new_node(ShapeKind::Fallback { reactive: false }, format!("retry ×{attempts}"), path, parent, Some(n.at))?;
+                let id = self.new_node(
+                    ShapeKind::Fallback { reactive: false },
+                    format!("retry ×{attempts}"),
+                    path,
+                    parent,
+                    Some(n.at),
+                )?;
                 let copies = vec![(**child).clone(); *attempts as usize];
                 Some(Behavior::Select(self.children(&copies, scope, id)?))
             }
             NodeKind::Repeat { times: Some(times), child } => {
-                let id = self.new_node(ShapeKind::Sequence { reactive: false }, format!("repeat ×{times}"), path, parent, Some(n.at))?;
+                let id = self.new_node(
+                    ShapeKind::Sequence { reactive: false },
+                    format!("repeat ×{times}"),
+                    path,
+                    parent,
+                    Some(n.at),
+                )?;
                 let copies = vec![(**child).clone(); *times as usize];
                 Some(Behavior::Sequence(self.children(&copies, scope, id)?))
             }
             NodeKind::Repeat { times: None, child } => {
-                let id = self.new_node(ShapeKind::While, "repeat forever".into(), path.clone(), parent, Some(n.at))?;
+                let id = self.new_node(
+                    ShapeKind::While,
+                    "repeat forever".into(),
+                    path.clone(),
+                    parent,
+                    Some(n.at),
+                )?;
                 let always = self.hidden("forever", Recipe::Constant(Status::Running), id)?;
                 let c = self.node(child, scope, Some(id), format!("{path}/{}", segment(child)))?;
                 let y = self.hidden("yield", Recipe::Yield, id)?;
@@ -376,27 +489,57 @@ impl Compiler<'_> {
                 let args = vec![NamedArg { name: "seconds".into(), value: seconds.clone(), at: n.at }];
                 self.registered(Role::Action, "wait", &args, scope, parent, path, n.at)
             }
-            NodeKind::WaitForever => {
-                self.add_leaf("wait", "wait forever".into(), Recipe::Constant(Status::Running), vec![], false, path, parent, Some(n.at))
+            NodeKind::WaitForever => self.add_leaf(
+                "wait",
+                "wait forever".into(),
+                Recipe::Constant(Status::Running),
+                vec![],
+                false,
+                path,
+                parent,
+                Some(n.at),
+            ),
+            NodeKind::Leaf { role, leaf, args } => {
+                self.registered(*role, leaf, args, scope, parent, path, n.at)
             }
-            NodeKind::Leaf { role, leaf, args } => self.registered(*role, leaf, args, scope, parent, path, n.at),
             NodeKind::Check { expr } => {
                 let recipe = self.check(expr, scope, n.at)?;
-                self.add_leaf("check", format!("check {expr}"), recipe, vec![], false, path, parent, Some(n.at))
+                self.add_leaf(
+                    "check",
+                    format!("check {expr}"),
+                    recipe,
+                    vec![],
+                    false,
+                    path,
+                    parent,
+                    Some(n.at),
+                )
             }
             NodeKind::Subtree { tree, args } => self.subtree(tree, args, scope, parent, path, n.at),
         }
     }
 
     /// The condition of a `while`, as a guard leaf.
-    fn guard(&mut self, cond: &ast::Node, scope: &Scope, parent: NodeId, path: String) -> Option<Behavior<LeafId>> {
-        let inner = match &cond.kind {
-            NodeKind::Check { .. } | NodeKind::Leaf { role: Role::Condition, .. } => self.node(cond, scope, Some(parent), path)?,
-            _ => {
-                self.push(self.set.diag(cond.at, "the condition of `while` must be an expression or a `condition:` leaf"));
-                return None;
-            }
-        };
+    fn guard(
+        &mut self,
+        cond: &ast::Node,
+        scope: &Scope,
+        parent: NodeId,
+        path: String,
+    ) -> Option<Behavior<LeafId>> {
+        let inner =
+            match &cond.kind {
+                NodeKind::Check { .. } | NodeKind::Leaf { role: Role::Condition, .. } => {
+                    self.node(cond, scope, Some(parent), path)?
+                }
+                _ => {
+                    self.push(self.set.diag(
+                        cond.at,
+                        "the condition of `while` must be an expression or a `condition:` leaf",
+                    ));
+                    return None;
+                }
+            };
         let Behavior::Action(id) = inner else { return None };
         let slot = &mut self.leaves[id.0 as usize];
         slot.recipe = Recipe::Guard(Box::new(slot.recipe.clone()));
@@ -429,7 +572,16 @@ impl Compiler<'_> {
     }
 
     #[allow(clippy::too_many_arguments)]
-    fn registered(&mut self, role: Role, name: &str, args: &[NamedArg], scope: &Scope, parent: Option<NodeId>, path: String, at: At) -> Option<Behavior<LeafId>> {
+    fn registered(
+        &mut self,
+        role: Role,
+        name: &str,
+        args: &[NamedArg],
+        scope: &Scope,
+        parent: Option<NodeId>,
+        path: String,
+        at: At,
+    ) -> Option<Behavior<LeafId>> {
         let registry = self.registry;
         let Some(spec) = registry.get(name) else {
             let kind = match role {
@@ -450,12 +602,15 @@ impl Compiler<'_> {
             Role::Condition => LeafKind::Condition,
         };
         if spec.kind != expected {
-            self.push(self.set.diag(at, format!(
-                "`{name}` is {} {}, so write `{}: {name}`",
-                if spec.kind == LeafKind::Action { "an" } else { "a" },
-                spec.kind.as_str(),
-                spec.kind.as_str()
-            )));
+            self.push(self.set.diag(
+                at,
+                format!(
+                    "`{name}` is {} {}, so write `{}: {name}`",
+                    if spec.kind == LeafKind::Action { "an" } else { "a" },
+                    spec.kind.as_str(),
+                    spec.kind.as_str()
+                ),
+            ));
             return None;
         }
         let mut ok = true;
@@ -470,7 +625,10 @@ impl Compiler<'_> {
                     let d = self.set.diag(a.at, format!("`{name}` has no parameter `{}`", a.name));
                     match did_you_mean(&a.name, spec.params.iter().map(|p| p.name)) {
                         Some(h) => d.with_help(h),
-                        None => d.with_help(format!("its parameters: {}", spec.params.iter().map(|p| p.name).collect::<Vec<_>>().join(", "))),
+                        None => d.with_help(format!(
+                            "its parameters: {}",
+                            spec.params.iter().map(|p| p.name).collect::<Vec<_>>().join(", ")
+                        )),
                     }
                 };
                 self.push(d);
@@ -484,7 +642,10 @@ impl Compiler<'_> {
                 (None, Some(d)) => (Arg::Literal(d.to_value()), at),
                 (None, None) => {
                     let unit = if p.unit.is_empty() { String::new() } else { format!(", {}", p.unit) };
-                    self.push(self.set.diag(at, format!("`{name}` needs parameter `{}` ({}{unit}: {})", p.name, p.ty, p.doc)));
+                    self.push(self.set.diag(
+                        at,
+                        format!("`{name}` needs parameter `{}` ({}{unit}: {})", p.name, p.ty, p.doc),
+                    ));
                     ok = false;
                     continue;
                 }
@@ -501,8 +662,17 @@ impl Compiler<'_> {
                     match resolved {
                         Binding::Literal(v) => {
                             if !p.ty.accepts(v.value_type()) {
-                                let unit = if p.unit.is_empty() { String::new() } else { format!(" ({})", p.unit) };
-                                self.push(self.set.diag(at, format!("`{}` of `{name}` is {}{unit}, but {} is given", p.name, p.ty, v.value_type())));
+                                let unit =
+                                    if p.unit.is_empty() { String::new() } else { format!(" ({})", p.unit) };
+                                self.push(self.set.diag(
+                                    at,
+                                    format!(
+                                        "`{}` of `{name}` is {}{unit}, but {} is given",
+                                        p.name,
+                                        p.ty,
+                                        v.value_type()
+                                    ),
+                                ));
                                 ok = false;
                                 continue;
                             }
@@ -541,7 +711,13 @@ impl Compiler<'_> {
                             ok = false;
                         }
                         None => {
-                            self.push(self.set.diag(at, format!("`{}` of `{name}` names the blackboard key it writes (e.g. `{}: my_key`)", p.name, p.name)));
+                            self.push(self.set.diag(
+                                at,
+                                format!(
+                                    "`{}` of `{name}` names the blackboard key it writes (e.g. `{}: my_key`)",
+                                    p.name, p.name
+                                ),
+                            ));
                             ok = false;
                         }
                     }
@@ -579,7 +755,15 @@ impl Compiler<'_> {
         self.add_leaf(name, label, recipe, writes, false, path, parent, Some(at))
     }
 
-    fn subtree(&mut self, tree: &str, args: &[NamedArg], scope: &Scope, parent: Option<NodeId>, path: String, at: At) -> Option<Behavior<LeafId>> {
+    fn subtree(
+        &mut self,
+        tree: &str,
+        args: &[NamedArg],
+        scope: &Scope,
+        parent: Option<NodeId>,
+        path: String,
+        at: At,
+    ) -> Option<Behavior<LeafId>> {
         let set = self.set;
         let Some(def) = set.tree(tree) else {
             let d = set.diag(at, format!("unknown subtree `{tree}`"));

@@ -82,10 +82,14 @@ fn load_parsed(path: &Path, source: Source, node: yaml::Node) -> Result<TreeSet,
         for (i, def) in file.trees.iter().enumerate() {
             if let Some(&(f, j)) = set.trees.get(&def.name) {
                 let first = &set.files[f].trees[j];
-                let d = Diagnostic::at(&source, def.at.pos, format!(
-                    "tree `{}` is defined twice (first at {}:{})",
-                    def.name, set.sources[first.at.file].path, first.at.pos.line
-                ));
+                let d = Diagnostic::at(
+                    &source,
+                    def.at.pos,
+                    format!(
+                        "tree `{}` is defined twice (first at {}:{})",
+                        def.name, set.sources[first.at.file].path, first.at.pos.line
+                    ),
+                );
                 return Err(d);
             }
             set.trees.insert(def.name.clone(), (id, i));

@@ -20,8 +20,12 @@ pub type NodeId = usize;
 /// What a node of the compiled tree is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ShapeKind {
-    Sequence { reactive: bool },
-    Fallback { reactive: bool },
+    Sequence {
+        reactive: bool,
+    },
+    Fallback {
+        reactive: bool,
+    },
     ParallelAll,
     ParallelAny,
     If,

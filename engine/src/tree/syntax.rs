@@ -69,7 +69,10 @@ impl Reader<'_> {
         let Some(entries) = root.as_map() else {
             return Err(self.err(
                 root.pos,
-                format!("a tree file is a mapping with a `trees:` section, but this file holds {}", root.describe()),
+                format!(
+                    "a tree file is a mapping with a `trees:` section, but this file holds {}",
+                    root.describe()
+                ),
             ));
         };
         let mut out = TreeFile { includes: vec![], blackboard: vec![], main: None, trees: vec![] };
@@ -97,10 +100,8 @@ impl Reader<'_> {
 
     fn unknown_key(&self, k: &Y, allowed: &[&str], where_: &str) -> Diagnostic {
         let text = k.key_text();
-        let d = self.err(
-            k.pos,
-            format!("unknown key `{text}` {where_} (expected one of: {})", allowed.join(", ")),
-        );
+        let d = self
+            .err(k.pos, format!("unknown key `{text}` {where_} (expected one of: {})", allowed.join(", ")));
         match did_you_mean(&text, allowed.iter().copied()) {
             Some(h) => d.with_help(h),
             None => d,
@@ -118,7 +119,12 @@ impl Reader<'_> {
         if is_ident(&s) {
             Ok(s)
         } else {
-            Err(self.err(v.pos, format!("`{s}` is not a valid {what} name (letters, digits and `_`, not starting with a digit)")))
+            Err(self.err(
+                v.pos,
+                format!(
+                    "`{s}` is not a valid {what} name (letters, digits and `_`, not starting with a digit)"
+                ),
+            ))
         }
     }
 
@@ -126,14 +132,22 @@ impl Reader<'_> {
         let items: Vec<&Y> = match &v.value {
             Yaml::Str(_) => vec![v],
             Yaml::Seq(items) => items.iter().collect(),
-            _ => return Err(self.err(v.pos, format!("`include` is a file path or a list of paths, not {}", v.describe()))),
+            _ => {
+                return Err(self.err(
+                    v.pos,
+                    format!("`include` is a file path or a list of paths, not {}", v.describe()),
+                ));
+            }
         };
         items.into_iter().map(|i| Ok((self.string(i, "include")?, self.at(i.pos)))).collect()
     }
 
     fn blackboard(&self, v: &Y) -> R<Vec<(String, Value, At)>> {
         let Some(entries) = v.as_map() else {
-            return Err(self.err(v.pos, format!("`blackboard` is a mapping of key: initial value, not {}", v.describe())));
+            return Err(self.err(
+                v.pos,
+                format!("`blackboard` is a mapping of key: initial value, not {}", v.describe()),
+            ));
         };
         let mut out = vec![];
         for (k, val) in entries {
@@ -141,7 +155,9 @@ impl Reader<'_> {
             match self.arg(val)? {
                 Arg::Literal(value) => out.push((name, value, self.at(k.pos))),
                 Arg::Ref(_) => {
-                    return Err(self.err(val.pos, "an initial blackboard value must be a constant, not a reference"));
+                    return Err(
+                        self.err(val.pos, "an initial blackboard value must be a constant, not a reference")
+                    );
                 }
             }
         }
@@ -158,7 +174,13 @@ impl Reader<'_> {
             Yaml::Str(s) => match reference(s) {
                 Some(Ok(name)) => Arg::Ref(name.to_owned()),
                 Some(Err(())) => {
-                    return Err(self.err(v.pos, format!("`{s}` looks like a blackboard reference but `{}` is not a valid key name", &s[1..s.len() - 1])));
+                    return Err(self.err(
+                        v.pos,
+                        format!(
+                            "`{s}` looks like a blackboard reference but `{}` is not a valid key name",
+                            &s[1..s.len() - 1]
+                        ),
+                    ));
                 }
                 None => Arg::Literal(Value::Text(s.clone())),
             },
@@ -167,29 +189,45 @@ impl Reader<'_> {
                 for i in items {
                     match i.as_f64() {
                         Some(x) if x.is_finite() => nums.push(x),
-                        _ => return Err(self.err(i.pos, format!("a list value holds numbers only, not {}", i.describe()))),
+                        _ => {
+                            return Err(self.err(
+                                i.pos,
+                                format!("a list value holds numbers only, not {}", i.describe()),
+                            ));
+                        }
                     }
                 }
                 Arg::Literal(Value::Numbers(nums))
             }
             Yaml::Null => return Err(self.err(v.pos, "a value is missing here")),
-            Yaml::Map(_) => return Err(self.err(v.pos, "a value is a number, boolean, text, list of numbers or `{key}`, not a mapping")),
+            Yaml::Map(_) => {
+                return Err(self.err(
+                    v.pos,
+                    "a value is a number, boolean, text, list of numbers or `{key}`, not a mapping",
+                ));
+            }
         })
     }
 
     fn args(&self, v: &Y) -> R<Vec<NamedArg>> {
         let Some(entries) = v.as_map() else {
-            return Err(self.err(v.pos, format!("`with` is a mapping of parameter: value, not {}", v.describe())));
+            return Err(
+                self.err(v.pos, format!("`with` is a mapping of parameter: value, not {}", v.describe()))
+            );
         };
         entries
             .iter()
-            .map(|(k, val)| Ok(NamedArg { name: self.ident(k, "parameter")?, value: self.arg(val)?, at: self.at(k.pos) }))
+            .map(|(k, val)| {
+                Ok(NamedArg { name: self.ident(k, "parameter")?, value: self.arg(val)?, at: self.at(k.pos) })
+            })
             .collect()
     }
 
     fn trees(&self, v: &Y) -> R<Vec<TreeDef>> {
         let Some(entries) = v.as_map() else {
-            return Err(self.err(v.pos, format!("`trees` is a mapping of tree name: tree, not {}", v.describe())));
+            return Err(
+                self.err(v.pos, format!("`trees` is a mapping of tree name: tree, not {}", v.describe()))
+            );
         };
         if entries.is_empty() {
             return Err(self.err(v.pos, "`trees` is empty: define at least one tree"));
@@ -214,7 +252,10 @@ impl Reader<'_> {
                 Some("body") => body = Some(self.node(val)?),
                 Some("params") => {
                     let Some(ps) = val.as_map() else {
-                        return Err(self.err(val.pos, "`params` is a mapping of parameter name: default (`~` for required)"));
+                        return Err(self.err(
+                            val.pos,
+                            "`params` is a mapping of parameter name: default (`~` for required)",
+                        ));
                     };
                     for (pk, pv) in ps {
                         let default = if pv.value == Yaml::Null { None } else { Some(self.arg(pv)?) };
@@ -236,9 +277,13 @@ impl Reader<'_> {
                 Some(_) => "; an action is written `action: NAME`".to_owned(),
                 None => String::new(),
             };
-            return Err(self.err(v.pos, format!("a node is a mapping such as `sequence: [...]`, not {}{hint}", v.describe())));
+            return Err(self.err(
+                v.pos,
+                format!("a node is a mapping such as `sequence: [...]`, not {}{hint}", v.describe()),
+            ));
         };
-        let kinds: Vec<&(Y, Y)> = entries.iter().filter(|(k, _)| k.as_str().is_some_and(|s| NODE_KINDS.contains(&s))).collect();
+        let kinds: Vec<&(Y, Y)> =
+            entries.iter().filter(|(k, _)| k.as_str().is_some_and(|s| NODE_KINDS.contains(&s))).collect();
         let (kind_key, kind_val) = match kinds.as_slice() {
             [one] => (&one.0, &one.1),
             [] => {
@@ -251,7 +296,11 @@ impl Reader<'_> {
             [a, b, ..] => {
                 return Err(self.err(
                     b.0.pos,
-                    format!("one node has two kinds, `{}` and `{}`: put them in a sequence", a.0.key_text(), b.0.key_text()),
+                    format!(
+                        "one node has two kinds, `{}` and `{}`: put them in a sequence",
+                        a.0.key_text(),
+                        b.0.key_text()
+                    ),
                 ));
             }
         };
@@ -280,17 +329,24 @@ impl Reader<'_> {
         }
         if let Some(n) = &name {
             if n.is_empty() || n.contains('/') || n.contains(char::is_whitespace) {
-                return Err(self.err(v.pos, format!("node name `{n}` must be non-empty, without `/` or spaces")));
+                return Err(
+                    self.err(v.pos, format!("node name `{n}` must be non-empty, without `/` or spaces"))
+                );
             }
         }
         let get = |key: &str| extra.iter().find(|(k, _)| *k == key).map(|(_, v)| *v);
-        let need = |key: &str| get(key).ok_or_else(|| self.err(kind_key.pos, format!("`{kind}` needs `{key}:`")));
+        let need =
+            |key: &str| get(key).ok_or_else(|| self.err(kind_key.pos, format!("`{kind}` needs `{key}:`")));
         let at = self.at(kind_key.pos);
         let kind = match kind {
             "sequence" => NodeKind::Sequence { reactive: false, children: self.children(kind_val, kind)? },
-            "reactive_sequence" => NodeKind::Sequence { reactive: true, children: self.children(kind_val, kind)? },
+            "reactive_sequence" => {
+                NodeKind::Sequence { reactive: true, children: self.children(kind_val, kind)? }
+            }
             "fallback" => NodeKind::Fallback { reactive: false, children: self.children(kind_val, kind)? },
-            "reactive_fallback" => NodeKind::Fallback { reactive: true, children: self.children(kind_val, kind)? },
+            "reactive_fallback" => {
+                NodeKind::Fallback { reactive: true, children: self.children(kind_val, kind)? }
+            }
             "parallel" => {
                 let policy = match get("policy") {
                     None => Policy::All,
@@ -321,11 +377,16 @@ impl Reader<'_> {
             "timeout" => {
                 let seconds = match kind_val.as_f64() {
                     Some(s) if s.is_finite() && s > 0.0 => s,
-                    _ => return Err(self.err(kind_val.pos, "`timeout` is a number of seconds greater than 0")),
+                    _ => {
+                        return Err(self.err(kind_val.pos, "`timeout` is a number of seconds greater than 0"));
+                    }
                 };
                 NodeKind::Timeout { seconds, child: Box::new(self.body(need("do")?)?) }
             }
-            "retry" => NodeKind::Retry { attempts: self.count(kind_val, "retry")?, child: Box::new(self.body(need("do")?)?) },
+            "retry" => NodeKind::Retry {
+                attempts: self.count(kind_val, "retry")?,
+                child: Box::new(self.body(need("do")?)?),
+            },
             "repeat" => {
                 let times = match kind_val.as_str() {
                     Some("forever") => None,
@@ -338,7 +399,11 @@ impl Reader<'_> {
                 _ => match self.arg(kind_val)? {
                     Arg::Literal(v) => match v.as_f64() {
                         Some(s) if s >= 0.0 => NodeKind::Wait { seconds: Arg::Literal(Value::Float(s)) },
-                        _ => return Err(self.err(kind_val.pos, "`wait` is seconds (≥ 0), `{key}` or `forever`")),
+                        _ => {
+                            return Err(
+                                self.err(kind_val.pos, "`wait` is seconds (≥ 0), `{key}` or `forever`")
+                            );
+                        }
                     },
                     r @ Arg::Ref(_) => NodeKind::Wait { seconds: r },
                 },
@@ -362,14 +427,24 @@ impl Reader<'_> {
         match &v.value {
             Yaml::Str(s) if !s.trim().is_empty() => Ok(s.clone()),
             Yaml::Bool(b) => Ok(b.to_string()),
-            _ => Err(self.err(v.pos, format!("`check` is an expression in a string, such as \"battery > 0.2\", not {}", v.describe()))),
+            _ => Err(self.err(
+                v.pos,
+                format!(
+                    "`check` is an expression in a string, such as \"battery > 0.2\", not {}",
+                    v.describe()
+                ),
+            )),
         }
     }
 
     /// A condition slot (`if`, `while`): an expression string, or a node.
     fn condition(&self, v: &Y) -> R<Node> {
         match &v.value {
-            Yaml::Str(_) | Yaml::Bool(_) => Ok(Node { kind: NodeKind::Check { expr: self.expression(v)? }, name: None, at: self.at(v.pos) }),
+            Yaml::Str(_) | Yaml::Bool(_) => Ok(Node {
+                kind: NodeKind::Check { expr: self.expression(v)? },
+                name: None,
+                at: self.at(v.pos),
+            }),
             _ => self.node(v),
         }
     }
@@ -377,17 +452,25 @@ impl Reader<'_> {
     /// A single child slot: a node, or a list of nodes meaning a sequence.
     fn body(&self, v: &Y) -> R<Node> {
         match v.as_seq() {
-            Some(_) => Ok(Node { kind: NodeKind::Sequence { reactive: false, children: self.children(v, "do")? }, name: None, at: self.at(v.pos) }),
+            Some(_) => Ok(Node {
+                kind: NodeKind::Sequence { reactive: false, children: self.children(v, "do")? },
+                name: None,
+                at: self.at(v.pos),
+            }),
             None => self.node(v),
         }
     }
 
     fn children(&self, v: &Y, kind: &str) -> R<Vec<Node>> {
         let Some(items) = v.as_seq() else {
-            return Err(self.err(v.pos, format!("`{kind}` takes a list of child nodes, not {}", v.describe())));
+            return Err(
+                self.err(v.pos, format!("`{kind}` takes a list of child nodes, not {}", v.describe()))
+            );
         };
         if items.is_empty() {
-            return Err(self.err(v.pos, format!("`{kind}` has no children: an empty composite has no meaning")));
+            return Err(
+                self.err(v.pos, format!("`{kind}` has no children: an empty composite has no meaning"))
+            );
         }
         items.iter().map(|i| self.node(i)).collect()
     }
@@ -395,7 +478,13 @@ impl Reader<'_> {
     fn count(&self, v: &Y, what: &str) -> R<u32> {
         match v.value {
             Yaml::Int(n) if (1..=MAX_COUNT).contains(&n) => Ok(n as u32),
-            _ => Err(self.err(v.pos, format!("`{what}` is a whole number from 1 to {MAX_COUNT}{}", if what == "repeat" { ", or `forever`" } else { "" }))),
+            _ => Err(self.err(
+                v.pos,
+                format!(
+                    "`{what}` is a whole number from 1 to {MAX_COUNT}{}",
+                    if what == "repeat" { ", or `forever`" } else { "" }
+                ),
+            )),
         }
     }
 }
