@@ -25,5 +25,6 @@ trees:
           retry: 3
           do:
             subtree: dock
+            with: { energy: "{energy}" }
       - action: log
         with: { message: "patrol complete" }

@@ -87,20 +87,20 @@ impl Diagnostic {
             .and_then(|t| t.lines().nth(self.pos.line.saturating_sub(1) as usize))
             .map_or(0, str::len);
         // A snippet of a huge line (minified or generated input) would flood the terminal.
-        if let (Some(text), true) = (&self.text, self.pos.line > 0 && line_len <= MAX_SNIPPET_LINE) {
-            if let Some(offset) = byte_offset(text, self.pos) {
-                let report = miette::MietteDiagnostic::new(self.message.clone())
-                    .with_labels([miette::LabeledSpan::at_offset(offset, "here")]);
-                let report = miette::Report::new(report)
-                    .with_source_code(miette::NamedSource::new(self.path.clone(), text.to_string()));
-                let handler =
-                    miette::GraphicalReportHandler::new_themed(miette::GraphicalTheme::unicode_nocolor())
-                        .with_context_lines(2);
-                let mut rendered = String::new();
-                if handler.render_report(&mut rendered, report.as_ref()).is_ok() {
-                    out.push('\n');
-                    out.push_str(rendered.trim_end());
-                }
+        if let (Some(text), true) = (&self.text, self.pos.line > 0 && line_len <= MAX_SNIPPET_LINE)
+            && let Some(offset) = byte_offset(text, self.pos)
+        {
+            let report = miette::MietteDiagnostic::new(self.message.clone())
+                .with_labels([miette::LabeledSpan::at_offset(offset, "here")]);
+            let report = miette::Report::new(report)
+                .with_source_code(miette::NamedSource::new(self.path.clone(), text.to_string()));
+            let handler =
+                miette::GraphicalReportHandler::new_themed(miette::GraphicalTheme::unicode_nocolor())
+                    .with_context_lines(2);
+            let mut rendered = String::new();
+            if handler.render_report(&mut rendered, report.as_ref()).is_ok() {
+                out.push('\n');
+                out.push_str(rendered.trim_end());
             }
         }
         out

@@ -189,16 +189,19 @@ fn check(trees: &[PathBuf], json: bool) -> ExitCode {
     let mut results = vec![];
     let mut bad = false;
     for path in trees {
-        match tree::load_program(path, &reg) {
-            Ok(p) => {
+        match tree::check_file(path, &reg) {
+            Ok(programs) => {
                 if !json {
-                    err!(
-                        "{}: ok ({} nodes, {} leaves, {} blackboard keys)",
-                        path.display(),
-                        p.shape.len(),
-                        p.leaves.len(),
-                        p.layout.len()
-                    );
+                    for p in &programs {
+                        err!(
+                            "{}: `{}` ok ({} nodes, {} leaves, {} blackboard keys)",
+                            path.display(),
+                            p.main,
+                            p.shape.len(),
+                            p.leaves.len(),
+                            p.layout.len()
+                        );
+                    }
                 }
                 results
                     .push(serde_json::json!({"path": path.display().to_string(), "ok": true, "errors": []}));
@@ -232,7 +235,7 @@ fn run(
     trace: bool,
     json: bool,
 ) -> ExitCode {
-    if !(dt.is_finite() && dt > 0.0) || !(max_time.is_finite() && max_time > 0.0) {
+    if !(dt.is_finite() && dt > 0.0 && max_time.is_finite() && max_time > 0.0) {
         err!("error: --dt and --max-time must be positive numbers of seconds");
         return ExitCode::from(BAD_INPUT);
     }

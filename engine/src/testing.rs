@@ -207,15 +207,15 @@ impl Loader<'_> {
                 };
                 return Err(vec![d]);
             };
-            if let Some(allowed) = allowed {
-                if !allowed.contains(&key) {
-                    let list: Vec<&str> = allowed.iter().map(|k| program.layout.name(*k)).collect();
-                    let have = if list.is_empty() { "no keys".to_owned() } else { list.join(", ") };
-                    return Err(self.err(
-                        k.pos,
-                        format!("a substitute keeps its leaf's ports: `{leaf}` writes {have}, not `{name}`"),
-                    ));
-                }
+            if let Some(allowed) = allowed
+                && !allowed.contains(&key)
+            {
+                let list: Vec<&str> = allowed.iter().map(|k| program.layout.name(*k)).collect();
+                let have = if list.is_empty() { "no keys".to_owned() } else { list.join(", ") };
+                return Err(self.err(
+                    k.pos,
+                    format!("a substitute keeps its leaf's ports: `{leaf}` writes {have}, not `{name}`"),
+                ));
             }
             let value = self.value(val)?;
             let ty = program.layout.value_type(key);
@@ -500,15 +500,15 @@ impl Case {
             }
         }
         let ticks = mission.ticks();
-        if let Some(want) = self.expect_status {
-            if want != status {
-                failures.push(format!("status: expected {want}, got {status} after {ticks} ticks"));
-            }
+        if let Some(want) = self.expect_status
+            && want != status
+        {
+            failures.push(format!("status: expected {want}, got {status} after {ticks} ticks"));
         }
-        if let Some(want) = self.expect_ticks {
-            if want != ticks {
-                failures.push(format!("ticks: expected {want}, got {ticks}"));
-            }
+        if let Some(want) = self.expect_ticks
+            && want != ticks
+        {
+            failures.push(format!("ticks: expected {want}, got {ticks}"));
         }
         for (k, want) in &self.expect_bb {
             let name = program.layout.name(*k);

@@ -12,11 +12,14 @@ trees:
           with: { key: "{counter}" }
   dock:
     description: Dock, as long as some energy is left.
-    reactive_sequence:
-      - check: "energy > 0"            # re-checked at every tick
-      - sequence:
-          - name: approach
-            wait: 1.0
-          - name: latch
-            action: set
-            with: { key: docked, value: true }
+    params:
+      energy: ~           # required: the energy left
+    body:
+      reactive_sequence:
+        - check: "energy > 0"          # re-checked at every tick
+        - sequence:
+            - name: approach
+              wait: 1.0
+            - name: latch
+              action: set
+              with: { key: docked, value: true }

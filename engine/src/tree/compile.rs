@@ -78,9 +78,16 @@ struct Compiler<'a> {
     too_big: bool,
 }
 
-/// Compile `set` against the leaves in `registry`. Every problem found is returned, up to
-/// [`MAX_DIAGNOSTICS`].
+/// Compile `set`'s entry tree against the leaves in `registry`. Every problem found is returned,
+/// up to [`MAX_DIAGNOSTICS`].
 pub fn compile(set: &TreeSet, registry: &Registry) -> Result<Program, Vec<Diagnostic>> {
+    let entry = set.entry().map_err(|d| vec![d])?;
+    compile_entry(set, registry, entry)
+}
+
+/// Compile `set` with tree `entry` as the root (a library file has no single entry: each of its
+/// trees is checked this way).
+pub fn compile_entry(set: &TreeSet, registry: &Registry, entry: &str) -> Result<Program, Vec<Diagnostic>> {
     let mut c = Compiler {
         set,
         registry,
@@ -100,16 +107,34 @@ pub fn compile(set: &TreeSet, registry: &Registry) -> Result<Program, Vec<Diagno
     let mut initialised: HashSet<Key> = HashSet::new();
     for file in &set.files {
         for (name, value, at) in &file.blackboard {
-            if let Some(key) = c.declare(name, value.value_type(), *at) {
-                if initialised.insert(key) {
-                    initial.push((key, value.clone()));
-                }
+            if let Some(key) = c.declare(name, value.value_type(), *at)
+                && initialised.insert(key)
+            {
+                initial.push((key, value.clone()));
             }
         }
     }
-    let main_def = set.tree(&set.main).expect("entry tree exists (checked at load)");
-    c.call_stack.push(set.main.clone());
-    let behavior = c.def_body(main_def, &Scope::default(), None, set.main.clone());
+    let Some(main_def) = set.tree(entry) else {
+        return Err(vec![Diagnostic::file(&set.sources[0].path, format!("no tree called `{entry}`"))]);
+    };
+    // An entry tree's parameters are its inputs: defaults are constants, required ones are keys of
+    // the same name that whoever starts the tree provides.
+    let mut scope = Scope::default();
+    for (name, default, at) in &main_def.params {
+        let binding = match default {
+            Some(Arg::Literal(v)) => Binding::Literal(v.clone()),
+            Some(Arg::Ref(r)) => Binding::Key(r.clone()),
+            None => {
+                if let Some(key) = c.declare(name, ValueType::Any, *at) {
+                    initialised.insert(key);
+                }
+                Binding::Key(name.clone())
+            }
+        };
+        scope.bindings.insert(name.clone(), binding);
+    }
+    c.call_stack.push(entry.to_owned());
+    let behavior = c.def_body(main_def, &scope, None, entry.to_owned());
     c.call_stack.pop();
 
     // Every key read somewhere must be written or initialised somewhere.
@@ -139,7 +164,7 @@ pub fn compile(set: &TreeSet, registry: &Registry) -> Result<Program, Vec<Diagno
     match behavior {
         Some(behavior) if c.diags.is_empty() => Ok(Program {
             sources: set.sources.clone(),
-            main: set.main.clone(),
+            main: entry.to_owned(),
             behavior,
             shape: c.shape,
             leaves: c.leaves,
@@ -214,6 +239,7 @@ impl Compiler<'_> {
         Some(id)
     }
 
+    #[allow(clippy::too_many_arguments)]
     fn add_leaf(
         &mut self,
         kind: &str,

@@ -15,8 +15,9 @@ pub const MAX_FILES: usize = 64;
 pub struct TreeSet {
     pub sources: Vec<Source>,
     pub files: Vec<TreeFile>,
-    /// The entry tree's name (`main:` of the first file, else `main`, else the only tree).
-    pub main: String,
+    /// The entry tree's name (`main:` of the first file, else `main`, else the only tree);
+    /// `None` for a library of subtrees with no entry.
+    pub main: Option<String>,
     /// Tree name → (file, index in that file's `trees`).
     pub trees: HashMap<String, (usize, usize)>,
 }
@@ -53,7 +54,7 @@ pub fn load_str(path: &Path, text: &str) -> Result<TreeSet, Diagnostic> {
 }
 
 fn load_parsed(path: &Path, source: Source, node: yaml::Node) -> Result<TreeSet, Diagnostic> {
-    let mut set = TreeSet { sources: vec![], files: vec![], main: String::new(), trees: HashMap::new() };
+    let mut set = TreeSet { sources: vec![], files: vec![], main: None, trees: HashMap::new() };
     let mut seen: Vec<PathBuf> = vec![canonical(path)];
     let mut queue: Vec<(PathBuf, Source, yaml::Node)> = vec![(path.to_path_buf(), source, node)];
     while let Some((file_path, source, node)) = queue.pop() {
@@ -101,11 +102,11 @@ fn load_parsed(path: &Path, source: Source, node: yaml::Node) -> Result<TreeSet,
     Ok(set)
 }
 
-fn entry_name(set: &TreeSet) -> Result<String, Diagnostic> {
+fn entry_name(set: &TreeSet) -> Result<Option<String>, Diagnostic> {
     let first = &set.files[0];
     if let Some((name, at)) = &first.main {
         if set.trees.contains_key(name) {
-            return Ok(name.clone());
+            return Ok(Some(name.clone()));
         }
         let d = set.diag(*at, format!("`main` names tree `{name}`, which is not defined"));
         return Err(match did_you_mean(name, set.tree_names()) {
@@ -114,15 +115,30 @@ fn entry_name(set: &TreeSet) -> Result<String, Diagnostic> {
         });
     }
     if set.trees.contains_key("main") {
-        return Ok("main".into());
+        return Ok(Some("main".into()));
     }
     match first.trees.as_slice() {
-        [only] => Ok(only.name.clone()),
-        _ => Err(Diagnostic::at(
-            &set.sources[0],
-            first.trees.first().map(|t| t.at.pos).unwrap_or_default(),
-            "several trees and none is called `main`: say which one runs with `main: NAME`",
-        )),
+        [only] => Ok(Some(only.name.clone())),
+        _ => Ok(None),
+    }
+}
+
+impl TreeSet {
+    /// The entry tree, or the message for a library without one.
+    pub fn entry(&self) -> Result<&str, Diagnostic> {
+        self.main.as_deref().ok_or_else(|| {
+            let first = &self.files[0];
+            Diagnostic::at(
+                &self.sources[0],
+                first.trees.first().map(|t| t.at.pos).unwrap_or_default(),
+                "several trees and none is called `main`: say which one runs with `main: NAME`",
+            )
+        })
+    }
+
+    /// The trees defined in the first file (not in its includes), in file order.
+    pub fn own_trees(&self) -> impl Iterator<Item = &str> {
+        self.files[0].trees.iter().map(|t| t.name.as_str())
     }
 }
 

@@ -8,7 +8,7 @@ pub mod syntax;
 
 use std::path::Path;
 
-pub use compile::compile;
+pub use compile::{compile, compile_entry};
 pub use load::{TreeSet, load};
 pub use program::{LeafId, LeafSlot, NodeId, Program, Recipe, ShapeKind, ShapeNode};
 
@@ -19,6 +19,24 @@ use sparta_behaviors::Registry;
 pub fn load_program(path: &Path, registry: &Registry) -> Result<Program, Vec<Diagnostic>> {
     let set = load(path).map_err(|d| vec![d])?;
     compile(&set, registry)
+}
+
+/// Check the tree file at `path`: its entry tree, or — for a library of subtrees without an
+/// entry — every tree it defines. Returns the number of trees compiled.
+pub fn check_file(path: &Path, registry: &Registry) -> Result<Vec<Program>, Vec<Diagnostic>> {
+    let set = load(path).map_err(|d| vec![d])?;
+    if set.main.is_some() {
+        return compile(&set, registry).map(|p| vec![p]);
+    }
+    let mut programs = vec![];
+    let mut diags = vec![];
+    for name in set.own_trees() {
+        match compile_entry(&set, registry, name) {
+            Ok(p) => programs.push(p),
+            Err(ds) => diags.extend(ds),
+        }
+    }
+    if diags.is_empty() { Ok(programs) } else { Err(diags) }
 }
 
 /// Load and compile a tree from text (includes resolve against `path`'s folder).

@@ -82,7 +82,7 @@ impl Recipe {
             Recipe::Check(e) => Box::new(CheckLeaf::new(e.clone())),
             Recipe::Guard(inner) => Box::new(crate::internal::Guard(inner.build()?)),
             Recipe::Deadline(s) => Box::new(crate::internal::Deadline::new(*s)),
-            Recipe::Yield => Box::new(crate::internal::Yield::default()),
+            Recipe::Yield => Box::new(crate::internal::Yield),
             Recipe::Constant(s) => Box::new(crate::internal::Constant(*s)),
             Recipe::Island(_) => Box::new(crate::internal::Constant(Status::Failure)),
         })

@@ -327,12 +327,10 @@ impl Reader<'_> {
                 }
             }
         }
-        if let Some(n) = &name {
-            if n.is_empty() || n.contains('/') || n.contains(char::is_whitespace) {
-                return Err(
-                    self.err(v.pos, format!("node name `{n}` must be non-empty, without `/` or spaces"))
-                );
-            }
+        if let Some(n) = &name
+            && (n.is_empty() || n.contains('/') || n.contains(char::is_whitespace))
+        {
+            return Err(self.err(v.pos, format!("node name `{n}` must be non-empty, without `/` or spaces")));
         }
         let get = |key: &str| extra.iter().find(|(k, _)| *k == key).map(|(_, v)| *v);
         let need =
