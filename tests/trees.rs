@@ -8,7 +8,8 @@ fn repo() -> PathBuf {
 }
 
 fn yaml_files(dir: &Path, out: &mut Vec<PathBuf>) {
-    let mut entries: Vec<_> = std::fs::read_dir(dir).expect("readable folder").flatten().map(|e| e.path()).collect();
+    let mut entries: Vec<_> =
+        std::fs::read_dir(dir).expect("readable folder").flatten().map(|e| e.path()).collect();
     entries.sort();
     for p in entries {
         if p.is_dir() {
@@ -28,7 +29,8 @@ fn files(under: &str) -> Vec<PathBuf> {
 #[test]
 fn every_shipped_tree_passes_check() {
     let registry = sparta_engine::default_registry();
-    let trees: Vec<PathBuf> = files("trees").into_iter().filter(|p| !p.starts_with(repo().join("trees/tests"))).collect();
+    let trees: Vec<PathBuf> =
+        files("trees").into_iter().filter(|p| !p.starts_with(repo().join("trees/tests"))).collect();
     assert!(trees.len() >= 2, "found {trees:?}");
     for path in trees {
         if let Err(ds) = sparta_engine::tree::check_file(&path, &registry) {
@@ -47,7 +49,11 @@ fn every_tree_test_passes() {
     for path in tests {
         let file = match sparta_engine::testing::load(&path, &registry) {
             Ok(f) => f,
-            Err(ds) => panic!("{}: {}", path.display(), ds.iter().map(|d| d.headline()).collect::<Vec<_>>().join("\n")),
+            Err(ds) => panic!(
+                "{}: {}",
+                path.display(),
+                ds.iter().map(|d| d.headline()).collect::<Vec<_>>().join("\n")
+            ),
         };
         for r in file.run() {
             ran += 1;
