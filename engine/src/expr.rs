@@ -22,10 +22,67 @@ pub struct Expr {
     vars: Vec<(String, VarSource)>,
 }
 
+/// The evalexpr builtins a check may call: all of them but the shifts (which panic on overflow
+/// in evalexpr 11) and those behind features sparta does not enable (regex, random).
+pub const FUNCTIONS: &[&str] = &[
+    "min",
+    "max",
+    "floor",
+    "round",
+    "ceil",
+    "if",
+    "contains",
+    "contains_any",
+    "len",
+    "typeof",
+    "math::abs",
+    "math::sqrt",
+    "math::cbrt",
+    "math::hypot",
+    "math::pow",
+    "math::exp",
+    "math::ln",
+    "math::log",
+    "math::sin",
+    "math::cos",
+    "math::tan",
+    "math::asin",
+    "math::acos",
+    "math::atan",
+    "math::sinh",
+    "math::cosh",
+    "math::tanh",
+    "math::asinh",
+    "math::acosh",
+    "math::atanh",
+    "math::is_nan",
+    "math::is_finite",
+    "math::is_infinite",
+    "math::is_normal",
+    "str::to_lowercase",
+    "str::to_uppercase",
+    "str::trim",
+    "str::from",
+    "str::substring",
+    "bitand",
+    "bitor",
+    "bitxor",
+    "bitnot",
+];
+
 /// Parse `text`; returns the expression and the names of its variables (in order, unique).
 pub fn parse(text: &str) -> Result<(evalexpr::Node, Vec<String>), String> {
     let tree =
         evalexpr::build_operator_tree(text).map_err(|e| format!("cannot parse expression `{text}`: {e}"))?;
+    if let Some(f) = tree.iter_function_identifiers().find(|f| !FUNCTIONS.contains(f)) {
+        return Err(match f {
+            "shl" | "shr" => format!("`{text}` calls `{f}`, which checks may not use: it panics on overflow"),
+            _ => match crate::diag::did_you_mean(f, FUNCTIONS.iter().copied()) {
+                Some(hint) => format!("`{text}` calls `{f}`, which is not a known function ({hint})"),
+                None => format!("`{text}` calls `{f}`, which is not a known function"),
+            },
+        });
+    }
     let mut names: Vec<String> = vec![];
     for v in tree.iter_variable_identifiers() {
         if !names.iter().any(|n| n == v) {
@@ -106,6 +163,16 @@ fn explain(e: &EvalexprError) -> String {
             format!("needs a number where it has {}", describe(actual))
         }
         E::ExpectedBoolean { actual } => format!("needs true or false where it has {}", describe(actual)),
+        E::ExpectedTuple { .. }
+        | E::ExpectedFixedLengthTuple { .. }
+        | E::ExpectedRangedLengthTuple { .. } => "gives a function the wrong number of arguments".to_owned(),
+        E::WrongFunctionArgumentAmount { expected, actual } => {
+            format!(
+                "gives a function {actual} arguments where it takes {} to {}",
+                expected.start(),
+                expected.end()
+            )
+        }
         E::ExpectedString { actual } => format!("needs text where it has {}", describe(actual)),
         E::ExpectedNumberOrString { actual } => {
             format!("needs a number or text where it has {}", describe(actual))
@@ -124,7 +191,8 @@ fn explain(e: &EvalexprError) -> String {
 fn describe(v: &EValue) -> &'static str {
     match v {
         EValue::String(_) => "text",
-        EValue::Float(_) | EValue::Int(_) => "a number",
+        EValue::Float(_) => "a decimal number",
+        EValue::Int(_) => "a whole number",
         EValue::Boolean(_) => "a boolean",
         EValue::Tuple(_) => "a tuple",
         EValue::Empty => "nothing",
@@ -268,11 +336,12 @@ mod tests {
     fn syntax_errors_are_reported_by_parse_or_by_the_trial() {
         assert!(parse(")").is_err());
         assert!(parse("(x").is_err());
-        // evalexpr builds `x >` and `x y` and only refuses them when evaluating.
+        // evalexpr builds `x >` and `1 +` and only refuses them when evaluating; `x y` is a call.
         let mut layout = BlackboardLayout::new();
-        for text in ["x > ", "x y", "1 +"] {
-            let e = expr(text, &mut layout, &[("x", ValueType::Float), ("y", ValueType::Float)]);
+        for text in ["x > ", "1 +"] {
+            let e = expr(text, &mut layout, &[("x", ValueType::Float)]);
             assert!(e.trial(|k| layout.value_type(k)).is_err(), "{text}");
         }
+        assert!(parse("x y").unwrap_err().contains("not a known function"));
     }
 }

@@ -457,10 +457,15 @@ impl Case {
     /// Run this test on a fresh mission.
     pub fn run(&self, program: &Arc<Program>) -> TestResult {
         let mut failures = vec![];
-        let mission = Mission::with_leaves(program.clone(), |id, _| {
+        let mission = Mission::with_leaves(program.clone(), |id, slot| {
             // The last matching substitution wins, so specific patterns can follow broad ones.
             self.substitutes.iter().rev().find(|(p, _)| p.leaves.contains(&id)).map(|(_, s)| {
-                Box::new(Substitute { script: s.clone(), count: 0, scratch: vec![] }) as Box<dyn Leaf>
+                let leaf = Box::new(Substitute { script: s.clone(), count: 0, scratch: vec![] });
+                // The condition of a `while` answers as a condition: keep the loop guard around it.
+                match slot.recipe {
+                    tree::Recipe::Guard(_) => Box::new(crate::internal::Guard(leaf)) as Box<dyn Leaf>,
+                    _ => leaf as Box<dyn Leaf>,
+                }
             })
         });
         let mut mission = match mission {

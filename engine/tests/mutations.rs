@@ -15,7 +15,7 @@ use std::process::{Command, Stdio};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
-use sparta_engine::tree::{load_program, program_from_str};
+use sparta_engine::tree::{check_str, load_program, program_from_str};
 
 /// How many mutants go through the binary.
 const BINARY_SAMPLE: usize = 30;
@@ -418,7 +418,8 @@ fn sampled_mutants_through_the_binary() {
         let m = &all[i];
         let f = &files[m.file];
         let label = format!("{}:{}: {}", f.rel.display(), m.line, m.what);
-        let library = verdict(|| program_from_str(&f.path, &m.text, &registry).is_ok())
+        // `sparta check` checks a library file (no entry tree) tree by tree, as `check_str` does.
+        let library = verdict(|| check_str(&f.path, &m.text, &registry).is_ok())
             .unwrap_or_else(|p| panic!("{label}: library panicked: {p}"));
         let dir = TempDir::new("sample");
         copy_dir(&trees_dir().join("lib"), &dir.0.join("lib"));

@@ -24,7 +24,15 @@ pub fn load_program(path: &Path, registry: &Registry) -> Result<Program, Vec<Dia
 /// Check the tree file at `path`: its entry tree, or — for a library of subtrees without an
 /// entry — every tree it defines. Returns the number of trees compiled.
 pub fn check_file(path: &Path, registry: &Registry) -> Result<Vec<Program>, Vec<Diagnostic>> {
-    let set = load(path).map_err(|d| vec![d])?;
+    check_set(load(path).map_err(|d| vec![d])?, registry)
+}
+
+/// [`check_file`] on text already in memory (includes resolve against `path`'s folder).
+pub fn check_str(path: &Path, text: &str, registry: &Registry) -> Result<Vec<Program>, Vec<Diagnostic>> {
+    check_set(load::load_str(path, text).map_err(|d| vec![d])?, registry)
+}
+
+fn check_set(set: TreeSet, registry: &Registry) -> Result<Vec<Program>, Vec<Diagnostic>> {
     if set.main.is_some() {
         return compile(&set, registry).map(|p| vec![p]);
     }

@@ -319,7 +319,8 @@ impl Reader<'_> {
                 }
                 Some(s) if allowed.contains(&s) => extra.push((s, val)),
                 _ => {
-                    let mut d = self.unknown_key(k, allowed, &format!("in a `{kind}` node"));
+                    let article = if kind.starts_with(['a', 'e', 'i', 'o', 'u']) { "an" } else { "a" };
+                    let mut d = self.unknown_key(k, allowed, &format!("in {article} `{kind}` node"));
                     if d.help.is_none() && NODE_KINDS.contains(&k.as_str().unwrap_or_default()) {
                         d = d.with_help("put the two nodes in a sequence");
                     }
