@@ -29,12 +29,25 @@ pub struct TickCtx<'a> {
     pub resumed: bool,
     /// Where a leaf leaves a short note for the trace (e.g. why it failed); see [`TickCtx::say`].
     pub note: &'a mut Option<String>,
+    /// The robot, when the tree runs on one (simulated or real); `None` in pure tree tests.
+    pub robot: Option<&'a mut dyn sparta_drivers::Robot>,
 }
 
 impl TickCtx<'_> {
     /// Leave a note for the trace, typically the reason for a failure.
     pub fn say(&mut self, note: impl Into<String>) {
         *self.note = Some(note.into());
+    }
+
+    /// The robot, or a note saying there is none (the leaf should then fail).
+    pub fn robot(&mut self) -> Option<&mut dyn sparta_drivers::Robot> {
+        if self.robot.is_none() {
+            *self.note = Some("no robot is attached to this run".into());
+        }
+        match &mut self.robot {
+            Some(r) => Some(&mut **r),
+            None => None,
+        }
     }
 }
 
@@ -240,6 +253,7 @@ impl Args {
 #[derive(Debug, Clone, Default)]
 pub struct Registry {
     specs: BTreeMap<&'static str, LeafSpec>,
+    provided: Vec<KeySpec>,
 }
 
 impl Registry {
@@ -260,6 +274,17 @@ impl Registry {
         self.specs.insert(spec.name, spec);
     }
 
+    /// Declare a blackboard key the tick loop itself writes (trees may read it unwritten).
+    pub fn provide(&mut self, key: KeySpec) {
+        self.provided.retain(|k| k.name != key.name);
+        self.provided.push(key);
+    }
+
+    /// The keys the tick loop writes.
+    pub fn provided(&self) -> &[KeySpec] {
+        &self.provided
+    }
+
     /// The spec named `name`.
     pub fn get(&self, name: &str) -> Option<&LeafSpec> {
         self.specs.get(name)
@@ -278,6 +303,13 @@ impl Registry {
     /// The leaf reference as Markdown, generated from the declarations.
     pub fn reference_markdown(&self) -> String {
         let mut out = String::new();
+        if !self.provided.is_empty() {
+            out.push_str("Keys the tick loop writes before every tick when a robot is attached:\n\n");
+            for k in &self.provided {
+                let _ = writeln!(out, "- `{}` ({}): {}", k.name, k.ty, k.doc);
+            }
+            out.push('\n');
+        }
         for spec in self.specs.values() {
             let _ = writeln!(out, "### `{}` ({})\n\n{}\n", spec.name, spec.kind.as_str(), spec.doc);
             if !spec.params.is_empty() {

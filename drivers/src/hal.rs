@@ -31,7 +31,8 @@ pub type DriverResult<T> = Result<T, DriverError>;
 pub struct OdometryReading {
     /// Estimated pose in the world frame (the start pose composed with integrated wheel motion).
     pub pose: Isometry2<f64>,
-    /// Distance travelled by the base centre since start, from the wheels, metres.
+    /// Signed distance the base centre travelled since start, from the wheels (forward positive,
+    /// reversing subtracts), metres.
     pub distance_m: f64,
     /// Measured forward speed, m/s.
     pub v_mps: f64,

@@ -10,6 +10,7 @@
 pub mod clock;
 pub mod geometry;
 pub mod hal;
+pub mod mock;
 pub mod profile;
 pub mod sim;
 pub mod world;

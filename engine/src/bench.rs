@@ -133,3 +133,36 @@ pub fn run(samples: usize) -> BenchReport {
         samples,
     }
 }
+
+/// The standard world of the simulator benchmark (shipped with the binary).
+pub const BENCH_WORLD: &str = include_str!("../../worlds/workspace_1.yaml");
+
+/// Simulated seconds per wall second while the simulated robot drives `distance_m` in the
+/// standard world, firing all 8 sonars and 8 IR detectors every SID cycle (camera excluded):
+/// it cruises at 0.5 m/s and turns away when the front sonars hear something within 1.2 m.
+/// Returns (factor, simulated seconds, SID cycles).
+pub fn sim_realtime_factor(distance_m: f64) -> (f64, f64, u64) {
+    use sparta_drivers::{DriveBase, Echo, InfraredArray, SonarRing};
+    let loaded = crate::world_file::world_from_str(Path::new("worlds/workspace_1.yaml"), BENCH_WORLD)
+        .unwrap_or_else(|_| unreachable!("the shipped world loads"));
+    let mut sim = sparta_drivers::sim::Sim::new(loaded.world, loaded.profile, 1);
+    let wall = Instant::now();
+    let mut turning = 0u32;
+    while sim.stats().distance_m < distance_m && sim.time() < 3600.0 {
+        let echoes = SonarRing::fire(&mut sim, 0xFF).unwrap_or_default();
+        let _ = InfraredArray::fire(&mut sim, 0xFF);
+        let near = |e: &Echo| matches!(e, Echo::Range(r) if *r < 1.2);
+        let front_blocked = echoes.first().is_some_and(near)
+            || echoes.get(1).is_some_and(near)
+            || echoes.last().is_some_and(near);
+        if front_blocked || turning > 0 {
+            turning = if front_blocked { 10 } else { turning - 1 };
+            let _ = sim.command(0.0, 1.0);
+        } else {
+            let _ = sim.command(0.5, 0.0);
+        }
+        sim.end_cycle();
+    }
+    let wall_s = wall.elapsed().as_secs_f64();
+    (sim.time() / wall_s.max(1e-9), sim.time(), sim.stats().cycles)
+}

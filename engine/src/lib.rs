@@ -9,9 +9,12 @@ pub mod diag;
 pub mod dot;
 pub mod expr;
 mod internal;
+pub mod profile_file;
 pub mod runtime;
+pub mod sim_run;
 pub mod testing;
 pub mod tree;
+pub mod world_file;
 pub mod yaml;
 
 /// The leaves every tree can use: the core set from `sparta-behaviors`.

@@ -10,7 +10,7 @@ use sparta_behaviors::Status;
 use sparta_drivers::{Clock, SimClock, WallClock};
 use sparta_engine::diag::Diagnostic;
 use sparta_engine::runtime::Mission;
-use sparta_engine::{bench, default_registry, dot, testing, tree};
+use sparta_engine::{bench, default_registry, dot, profile_file, testing, tree, world_file};
 
 // Writing to a closed pipe (`sparta check … | head`) must not panic: ignore write errors.
 macro_rules! out {
@@ -48,10 +48,15 @@ enum Command {
     Run {
         /// The tree file.
         tree: PathBuf,
+        /// The world to simulate (FORMATS.md world file). Without it the tree runs on simulated
+        /// time with no robot attached.
+        #[arg(long)]
+        world: Option<PathBuf>,
         /// Seed for everything random in the run.
         #[arg(long, default_value_t = 0)]
         seed: u64,
-        /// Seconds per SID cycle (one tick).
+        /// Seconds per SID cycle when no world is given (with a world, each cycle lasts what its
+        /// sensing costs, eq. 4.2).
         #[arg(long, default_value_t = 0.1)]
         dt: f64,
         /// Stop with outcome "timeout" after this many simulated seconds.
@@ -96,6 +101,43 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Robot profiles: every number that describes a robot, with its unit and source.
+    Profile {
+        #[command(subcommand)]
+        command: ProfileCommand,
+    },
+    /// World files: simulated workspaces and real robots' prior maps.
+    World {
+        #[command(subcommand)]
+        command: WorldCommand,
+    },
+}
+
+#[derive(Subcommand)]
+enum ProfileCommand {
+    /// Print a robot profile: every field with its value, unit and where the value came from.
+    Show {
+        /// A built-in profile name (`sparta`) or the path of a profile file.
+        #[arg(value_name = "NAME|PATH")]
+        profile: String,
+        /// Print one JSON object on stdout.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+#[derive(Subcommand)]
+enum WorldCommand {
+    /// Load and check a world file: its keys and values, the robot profile, the geometry
+    /// (simple polygons, a start clear of obstacles, moving obstacles no faster than V_obs) and
+    /// the mission's landmarks.
+    Check {
+        /// The world file.
+        world: PathBuf,
+        /// Print one JSON object on stdout.
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 #[derive(Subcommand)]
@@ -111,7 +153,10 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Command::Check { trees, json } => check(&trees, json),
-        Command::Run { tree, seed, dt, max_time, realtime, trace, json } => {
+        Command::Run { tree, world: Some(world), seed, max_time, realtime, trace, json, .. } => {
+            run_world(&tree, &world, seed, max_time, realtime, trace, json)
+        }
+        Command::Run { tree, world: None, seed, dt, max_time, realtime, trace, json } => {
             run(&tree, seed, dt, max_time, realtime, trace, json)
         }
         Command::Test { files, json } => test(&files, json),
@@ -137,6 +182,7 @@ fn main() -> ExitCode {
         }
         Command::Bench { samples, json } => {
             let r = bench::run(samples.max(3));
+            let sim = bench::sim_realtime_factor(20.0);
             if json {
                 out!(
                     "{}",
@@ -144,6 +190,9 @@ fn main() -> ExitCode {
                         "tick_ns_per_node": r.tick_ns_per_node,
                         "bonsai_tick_ns_per_node": r.bonsai_tick_ns_per_node,
                         "dyn_leaf_tick_ns_per_node": r.dyn_leaf_tick_ns_per_node,
+                    "sim_realtime_factor": sim.0,
+                    "sim_bench_sim_time_s": sim.1,
+                    "sim_bench_cycles": sim.2,
                         "nodes": r.nodes,
                         "samples": r.samples,
                     })
@@ -163,9 +212,17 @@ fn main() -> ExitCode {
                     "dyn_leaf_tick_ns_per_node {:7.2}  (engine, conditions called through dyn Leaf)",
                     r.dyn_leaf_tick_ns_per_node
                 );
+                out!(
+                    "sim_realtime_factor     {:9.1}  (20 m drive, 8 sonar + 8 IR every cycle, {:.1} s simulated in {} cycles)",
+                    sim.0,
+                    sim.1,
+                    sim.2
+                );
             }
             ExitCode::SUCCESS
         }
+        Command::Profile { command: ProfileCommand::Show { profile, json } } => profile_show(&profile, json),
+        Command::World { command: WorldCommand::Check { world, json } } => world_check(&world, json),
     }
 }
 
@@ -226,6 +283,90 @@ fn check(trees: &[PathBuf], json: bool) -> ExitCode {
 }
 
 #[allow(clippy::too_many_arguments)]
+fn print_tick(program: &tree::Program, t: &sparta_engine::runtime::Trace, trace: bool) {
+    for (id, note) in &t.notes {
+        err!("[{:8.2} s] {}: {note}", t.now, program.leaf_node(*id).path);
+    }
+    if trace {
+        let ran: Vec<String> = t
+            .ticked
+            .iter()
+            .filter(|(id, _)| !program.leaves[id.0 as usize].hidden)
+            .map(|(id, s)| format!("{}={s}", program.leaf_node(*id).path))
+            .collect();
+        err!(
+            "tick {:>5} t={:.3}s {} | {}",
+            t.tick,
+            t.now,
+            t.status.map(|s| s.as_str()).unwrap_or("-"),
+            ran.join(" ")
+        );
+        for id in &t.halted {
+            err!("           halted {}", program.leaf_node(*id).path);
+        }
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn run_world(
+    path: &std::path::Path,
+    world: &std::path::Path,
+    seed: u64,
+    max_time: f64,
+    realtime: bool,
+    trace: bool,
+    json: bool,
+) -> ExitCode {
+    if !(max_time.is_finite() && max_time > 0.0) {
+        err!("error: --max-time must be a positive number of seconds");
+        return ExitCode::from(BAD_INPUT);
+    }
+    let program = match load(path) {
+        Ok(p) => Arc::new(p),
+        Err(code) => return code,
+    };
+    let loaded = match sparta_engine::world_file::load_world(world) {
+        Ok(w) => w,
+        Err(ds) => {
+            report(&ds);
+            return ExitCode::from(BAD_INPUT);
+        }
+    };
+    let opts = sparta_engine::sim_run::RunOptions { seed, max_time_s: max_time, realtime };
+    let shown = program.clone();
+    let result = sparta_engine::sim_run::run(program, loaded.world, loaded.profile, &opts, |m, _| {
+        print_tick(&shown, m.trace(), trace)
+    });
+    let r = match result {
+        Ok(r) => r,
+        Err(e) => {
+            err!("error: {e}");
+            return ExitCode::from(BAD_INPUT);
+        }
+    };
+    if json {
+        out!("{}", serde_json::to_string(&r).unwrap_or_default());
+    } else {
+        err!(
+            "{}: {} after {} SID cycles, {:.1} s simulated ({:.2} s wall): {:.2} m at {:.2} m/s mean, top {:.2} m/s, {} contacts, min clearance {:.2} m",
+            path.display(),
+            r.outcome,
+            r.sid_cycles,
+            r.sim_time_s,
+            r.wall_time_s,
+            r.distance_m,
+            r.mean_speed_mps,
+            r.top_speed_mps,
+            r.collisions,
+            r.min_clearance_m
+        );
+        if let (Some(e), Some(h)) = (r.final_position_error_m, r.final_heading_error_deg) {
+            err!("final pose against the docking pose: {e:.2} m, {h:.1}°");
+        }
+    }
+    if r.outcome == "success" { ExitCode::SUCCESS } else { ExitCode::from(1) }
+}
+
 fn run(
     path: &std::path::Path,
     seed: u64,
@@ -360,4 +501,151 @@ fn test(files: &[PathBuf], json: bool) -> ExitCode {
     } else {
         ExitCode::SUCCESS
     }
+}
+
+/// Diagnostics as JSON objects (as `check --json` writes them).
+fn diags_json(ds: &[Diagnostic]) -> Vec<serde_json::Value> {
+    ds.iter()
+        .map(|d| serde_json::json!({"path": d.path, "line": d.pos.line, "column": d.pos.col, "message": d.message, "help": d.help}))
+        .collect()
+}
+
+/// A profile field's value for people and JSON: counts as whole numbers, angles without the
+/// noise of the radian round trip.
+fn field_value(info: &sparta_drivers::profile::FieldInfo, v: f64) -> serde_json::Value {
+    use sparta_drivers::profile::FieldKind;
+    match info.kind {
+        FieldKind::Count => serde_json::json!(v as u64),
+        FieldKind::Degrees => serde_json::json!((v * 1e9).round() / 1e9),
+        FieldKind::Number => serde_json::json!(v),
+    }
+}
+
+fn profile_show(spec: &str, json: bool) -> ExitCode {
+    use sparta_drivers::profile::FIELDS;
+    let loaded = match profile_file::load_profile(spec) {
+        Ok(p) => p,
+        Err(ds) => {
+            report(&ds);
+            if json {
+                out!("{}", serde_json::json!({"ok": false, "errors": diags_json(&ds)}));
+            }
+            return ExitCode::from(BAD_INPUT);
+        }
+    };
+    let p = &loaded.profile;
+    if json {
+        let mut root = serde_json::Map::new();
+        root.insert("name".into(), p.name.clone().into());
+        root.insert("base".into(), loaded.base.clone().into());
+        root.insert("file".into(), loaded.file.clone().into());
+        let mut fields = vec![];
+        for f in FIELDS {
+            let value = field_value(f, p.get(f.path).unwrap_or(f64::NAN));
+            let mut parts: Vec<&str> = f.path.split('.').collect();
+            let leaf = parts.pop().unwrap_or(f.path);
+            let mut node = &mut root;
+            for part in parts {
+                let entry = node.entry(part).or_insert_with(|| serde_json::Value::Object(Default::default()));
+                match entry {
+                    serde_json::Value::Object(m) => node = m,
+                    _ => unreachable!("a field path is never a prefix of another"),
+                }
+            }
+            node.insert(leaf.into(), value.clone());
+            fields.push(serde_json::json!({
+                "path": f.path, "value": value, "unit": f.unit,
+                "source": loaded.source_of(f.path), "doc": f.doc,
+            }));
+        }
+        root.insert("fields".into(), fields.into());
+        out!("{}", serde_json::Value::Object(root));
+        return ExitCode::SUCCESS;
+    }
+    match &loaded.file {
+        Some(file) => out!("profile `{}` from {file} (base: {})", p.name, loaded.base),
+        None => out!("profile `{}` (built-in)", p.name),
+    }
+    let rows: Vec<[String; 4]> = FIELDS
+        .iter()
+        .map(|f| {
+            let value = match field_value(f, p.get(f.path).unwrap_or(f64::NAN)) {
+                serde_json::Value::Number(n) => n.to_string(),
+                other => other.to_string(),
+            };
+            [f.path.to_owned(), value, f.unit.to_owned(), loaded.source_of(f.path)]
+        })
+        .collect();
+    let w0 = rows.iter().map(|r| r[0].chars().count()).max().unwrap_or(5).max(5);
+    let w1 = rows.iter().map(|r| r[1].chars().count()).max().unwrap_or(5).max(5);
+    let w2 = rows.iter().map(|r| r[2].chars().count()).max().unwrap_or(4).max(4);
+    out!("{:<w0$}  {:>w1$}  {:<w2$}  SOURCE", "FIELD", "VALUE", "UNIT");
+    for [path, value, unit, source] in rows {
+        let pad = w2.saturating_sub(unit.chars().count());
+        out!("{path:<w0$}  {value:>w1$}  {unit}{:pad$}  {source}", "");
+    }
+    ExitCode::SUCCESS
+}
+
+fn world_check(path: &std::path::Path, json: bool) -> ExitCode {
+    let shown = path.display().to_string();
+    let loaded = match world_file::load_world(path) {
+        Ok(w) => w,
+        Err(ds) => {
+            report(&ds);
+            if json {
+                out!("{}", serde_json::json!({"path": shown, "ok": false, "errors": diags_json(&ds)}));
+            }
+            return ExitCode::from(BAD_INPUT);
+        }
+    };
+    let w = &loaded.world;
+    let start = w.robot.start;
+    let (x, y) = (start.translation.vector.x, start.translation.vector.y);
+    let heading = (start.rotation.angle().to_degrees() * 1e9).round() / 1e9;
+    if json {
+        let mission = w.mission.as_ref().map(|m| {
+            serde_json::json!({"goal_landmark": m.goal_landmark, "via": m.via, "dock_distance": m.dock_distance})
+        });
+        out!(
+            "{}",
+            serde_json::json!({
+                "path": shown,
+                "ok": true,
+                "name": w.name,
+                "bounds": {"min": [w.min.x, w.min.y], "max": [w.max.x, w.max.y]},
+                "obstacles": w.obstacles.len(),
+                "unknown_obstacles": w.unknown_obstacles.len(),
+                "moving_obstacles": w.moving_obstacles.len(),
+                "landmarks": w.landmarks.iter().map(|l| l.id.as_str()).collect::<Vec<_>>(),
+                "points_of_interest": w.points_of_interest.iter().map(|p| p.id.as_str()).collect::<Vec<_>>(),
+                "robot": {
+                    "profile": w.robot.profile,
+                    "start": {"x": x, "y": y, "heading_deg": heading},
+                    "radius_m": loaded.profile.drive.robot_radius_m,
+                    "odometry_error": loaded.profile.odometry.error_fraction,
+                },
+                "mission": mission,
+                "errors": [],
+            })
+        );
+    } else {
+        let mission = match &w.mission {
+            Some(m) if m.via.is_empty() => format!("goal {} at {} m", m.goal_landmark, m.dock_distance),
+            Some(m) => format!("goal {} via {} at {} m", m.goal_landmark, m.via.join(", "), m.dock_distance),
+            None => "no mission".to_owned(),
+        };
+        err!(
+            "{shown}: `{}` ok ({} × {} m, {} obstacles, {} unknown, {} moving, {} landmarks, robot `{}` at ({x}, {y}, {heading}°), {mission})",
+            w.name,
+            w.max.x - w.min.x,
+            w.max.y - w.min.y,
+            w.obstacles.len(),
+            w.unknown_obstacles.len(),
+            w.moving_obstacles.len(),
+            w.landmarks.len(),
+            w.robot.profile,
+        );
+    }
+    ExitCode::SUCCESS
 }

@@ -194,6 +194,11 @@ impl Mission {
     /// One SID cycle: `dt` seconds have passed since the previous tick. Returns the root's status;
     /// after the tree has finished, returns the final status without ticking again.
     pub fn tick(&mut self, dt: f64) -> Status {
+        self.tick_on(dt, None)
+    }
+
+    /// [`Mission::tick`] with a robot the leaves can drive and sense with.
+    pub fn tick_on(&mut self, dt: f64, robot: Option<&mut dyn sparta_drivers::Robot>) -> Status {
         if let Some(s) = self.finished {
             return s;
         }
@@ -209,9 +214,15 @@ impl Mission {
         trace.notes.clear();
         let event: Event = UpdateArgs { dt }.into();
         self.ran_running.clear();
+        // Shorten the trait object's lifetime to this call's (the match is the coercion).
+        #[allow(clippy::needless_match)]
+        let robot: Option<&mut dyn sparta_drivers::Robot> = match robot {
+            Some(r) => Some(r),
+            None => None,
+        };
         let mut env = Env {
             leaves: &mut self.leaves,
-            ctx: TickCtx { bb: &mut self.bb, dt, now: self.now, resumed: false, note: &mut self.note },
+            ctx: TickCtx { bb: &mut self.bb, dt, now: self.now, resumed: false, note: &mut self.note, robot },
             trace: &mut self.trace,
             ran_running: &mut self.ran_running,
             stamp: self.tick_no << 2,

@@ -105,6 +105,8 @@ pub fn compile_entry(set: &TreeSet, registry: &Registry, entry: &str) -> Result<
     // Initial values first: they give keys their types. The entry file wins over includes.
     let mut initial: Vec<(Key, Value)> = vec![];
     let mut initialised: HashSet<Key> = HashSet::new();
+    // Keys the tick loop provides count as written; declare them only when the tree uses them.
+    let provided: Vec<_> = registry.provided().to_vec();
     for file in &set.files {
         for (name, value, at) in &file.blackboard {
             if let Some(key) = c.declare(name, value.value_type(), *at)
@@ -137,6 +139,24 @@ pub fn compile_entry(set: &TreeSet, registry: &Registry, entry: &str) -> Result<
     let behavior = c.def_body(main_def, &scope, None, entry.to_owned());
     c.call_stack.pop();
 
+    for k in &provided {
+        if let Some(key) = c.layout.key(k.name) {
+            if c.layout.value_type(key).accepts(k.ty) && k.ty.accepts(c.layout.value_type(key)) {
+                c.writes.insert(key);
+            } else {
+                let at = c.key_origin.get(&key).copied().unwrap_or(At { file: 0, pos: Default::default() });
+                c.push(set.diag(
+                    at,
+                    format!(
+                        "`{}` is provided by the tick loop as {}, but used as {} here",
+                        k.name,
+                        k.ty,
+                        c.layout.value_type(key)
+                    ),
+                ));
+            }
+        }
+    }
     // Every key read somewhere must be written or initialised somewhere.
     let mut reported = HashSet::new();
     for (key, at) in std::mem::take(&mut c.reads) {
