@@ -61,8 +61,9 @@ pub trait Leaf: Send {
     /// Do one cycle of work.
     fn tick(&mut self, ctx: &mut TickCtx<'_>) -> Status;
 
-    /// Stop and reset after being abandoned while running.
-    fn halt(&mut self) {}
+    /// Stop and reset after being abandoned while running. `robot` is the robot the tree runs on,
+    /// so that a leaf can stop what it commanded (a drive, a pan).
+    fn halt(&mut self, _robot: Option<&mut dyn sparta_drivers::Robot>) {}
 
     /// `Some(status)` for a leaf that has no state and always answers `status`: the engine then
     /// answers for it without calling it (as bonsai-bt users match constant actions inline).

@@ -134,35 +134,65 @@ pub fn run(samples: usize) -> BenchReport {
     }
 }
 
-/// The standard world of the simulator benchmark (shipped with the binary).
-pub const BENCH_WORLD: &str = include_str!("../../worlds/workspace_1.yaml");
+/// The simulator benchmark's world: a 24 m square room with 16 pillars on a ring of radius 9 m,
+/// 4 boxes in the corners and 2 people walking across the ring — 22 obstacles for every ray.
+pub fn bench_world() -> sparta_drivers::World {
+    use sparta_drivers::geometry::{Circle, P2, Polygon, Shape};
+    use sparta_drivers::world::{MovingObstacle, RobotPlacement};
+    let c = P2::new(12.0, 12.0);
+    let pillars = (0..16).map(|i| {
+        let a = i as f64 * std::f64::consts::TAU / 16.0;
+        Shape::Circle(Circle {
+            center: c + nalgebra::Vector2::new(9.0 * a.cos(), 9.0 * a.sin()),
+            radius: 0.3,
+        })
+    });
+    let boxes = [(1.0, 1.0), (21.0, 1.0), (1.0, 21.0), (21.0, 21.0)].map(|(x, y)| {
+        Shape::Polygon(Polygon {
+            vertices: vec![
+                P2::new(x, y),
+                P2::new(x + 2.0, y),
+                P2::new(x + 2.0, y + 2.0),
+                P2::new(x, y + 2.0),
+            ],
+        })
+    });
+    let walker = |y: f64| MovingObstacle {
+        shape: Shape::Circle(Circle { center: P2::new(4.0, y), radius: 0.25 }),
+        waypoints: vec![P2::new(4.0, y), P2::new(20.0, y)],
+        speed: 0.5,
+    };
+    sparta_drivers::World {
+        name: "bench_ring".into(),
+        min: P2::new(0.0, 0.0),
+        max: P2::new(24.0, 24.0),
+        obstacles: pillars.chain(boxes).collect(),
+        unknown_obstacles: vec![],
+        moving_obstacles: vec![walker(4.5), walker(19.5)],
+        landmarks: vec![],
+        points_of_interest: vec![],
+        robot: RobotPlacement {
+            profile: "sparta".into(),
+            start: nalgebra::Isometry2::new(nalgebra::Vector2::new(17.0, 12.0), std::f64::consts::FRAC_PI_2),
+            odometry_error: None,
+        },
+        mission: None,
+    }
+}
 
-/// Simulated seconds per wall second while the simulated robot drives `distance_m` in the
-/// standard world, firing all 8 sonars and 8 IR detectors every SID cycle (camera excluded):
-/// it cruises at 0.5 m/s and turns away when the front sonars hear something within 1.2 m.
-/// Returns (factor, simulated seconds, SID cycles).
-pub fn sim_realtime_factor(distance_m: f64) -> (f64, f64, u64) {
-    use sparta_drivers::{DriveBase, Echo, InfraredArray, SonarRing};
-    let loaded = crate::world_file::world_from_str(Path::new("worlds/workspace_1.yaml"), BENCH_WORLD)
-        .unwrap_or_else(|_| unreachable!("the shipped world loads"));
-    let mut sim = sparta_drivers::sim::Sim::new(loaded.world, loaded.profile, 1);
+/// Simulated seconds per wall second while the simulated robot drives `distance_m` around a
+/// 5 m circle in [`bench_world`] at 0.5 m/s, firing all 8 sonars and 8 IR detectors every SID
+/// cycle (camera excluded). Returns (factor, simulated seconds, SID cycles, contacts).
+pub fn sim_realtime_factor(distance_m: f64) -> (f64, f64, u64, u32) {
+    use sparta_drivers::{DriveBase, InfraredArray, SonarRing};
+    let mut sim = sparta_drivers::sim::Sim::new(bench_world(), sparta_drivers::Profile::sparta(), 1);
     let wall = Instant::now();
-    let mut turning = 0u32;
     while sim.stats().distance_m < distance_m && sim.time() < 3600.0 {
-        let echoes = SonarRing::fire(&mut sim, 0xFF).unwrap_or_default();
+        let _ = SonarRing::fire(&mut sim, 0xFF);
         let _ = InfraredArray::fire(&mut sim, 0xFF);
-        let near = |e: &Echo| matches!(e, Echo::Range(r) if *r < 1.2);
-        let front_blocked = echoes.first().is_some_and(near)
-            || echoes.get(1).is_some_and(near)
-            || echoes.last().is_some_and(near);
-        if front_blocked || turning > 0 {
-            turning = if front_blocked { 10 } else { turning - 1 };
-            let _ = sim.command(0.0, 1.0);
-        } else {
-            let _ = sim.command(0.5, 0.0);
-        }
+        let _ = sim.command(0.5, 0.1);
         sim.end_cycle();
     }
     let wall_s = wall.elapsed().as_secs_f64();
-    (sim.time() / wall_s.max(1e-9), sim.time(), sim.stats().cycles)
+    (sim.time() / wall_s.max(1e-9), sim.time(), sim.stats().cycles, sim.stats().collisions)
 }

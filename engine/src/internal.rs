@@ -28,8 +28,8 @@ impl Leaf for Guard {
         }
     }
 
-    fn halt(&mut self) {
-        self.0.halt();
+    fn halt(&mut self, robot: Option<&mut dyn sparta_drivers::Robot>) {
+        self.0.halt(robot);
     }
 }
 
@@ -71,7 +71,7 @@ impl Leaf for Deadline {
         }
     }
 
-    fn halt(&mut self) {
+    fn halt(&mut self, _robot: Option<&mut dyn sparta_drivers::Robot>) {
         self.elapsed = 0.0;
     }
 }

@@ -193,6 +193,7 @@ fn main() -> ExitCode {
                     "sim_realtime_factor": sim.0,
                     "sim_bench_sim_time_s": sim.1,
                     "sim_bench_cycles": sim.2,
+                    "sim_bench_contacts": sim.3,
                         "nodes": r.nodes,
                         "samples": r.samples,
                     })
@@ -213,10 +214,11 @@ fn main() -> ExitCode {
                     r.dyn_leaf_tick_ns_per_node
                 );
                 out!(
-                    "sim_realtime_factor     {:9.1}  (20 m drive, 8 sonar + 8 IR every cycle, {:.1} s simulated in {} cycles)",
+                    "sim_realtime_factor     {:9.1}  (20 m drive, all 8 sonars + 8 IR every cycle: {:.1} s simulated, {} cycles, {} contacts)",
                     sim.0,
                     sim.1,
-                    sim.2
+                    sim.2,
+                    sim.3
                 );
             }
             ExitCode::SUCCESS

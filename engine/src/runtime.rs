@@ -198,7 +198,7 @@ impl Mission {
     }
 
     /// [`Mission::tick`] with a robot the leaves can drive and sense with.
-    pub fn tick_on(&mut self, dt: f64, robot: Option<&mut dyn sparta_drivers::Robot>) -> Status {
+    pub fn tick_on(&mut self, dt: f64, mut robot: Option<&mut dyn sparta_drivers::Robot>) -> Status {
         if let Some(s) = self.finished {
             return s;
         }
@@ -214,15 +214,16 @@ impl Mission {
         trace.notes.clear();
         let event: Event = UpdateArgs { dt }.into();
         self.ran_running.clear();
-        // Shorten the trait object's lifetime to this call's (the match is the coercion).
-        #[allow(clippy::needless_match)]
-        let robot: Option<&mut dyn sparta_drivers::Robot> = match robot {
-            Some(r) => Some(r),
-            None => None,
-        };
         let mut env = Env {
             leaves: &mut self.leaves,
-            ctx: TickCtx { bb: &mut self.bb, dt, now: self.now, resumed: false, note: &mut self.note, robot },
+            ctx: TickCtx {
+                bb: &mut self.bb,
+                dt,
+                now: self.now,
+                resumed: false,
+                note: &mut self.note,
+                robot: reborrow(&mut robot),
+            },
             trace: &mut self.trace,
             ran_running: &mut self.ran_running,
             stamp: self.tick_no << 2,
@@ -235,20 +236,20 @@ impl Mission {
             _ => Status::Running,
         };
         self.trace.status = Some(status);
-        self.halt_abandoned(status);
+        self.halt_abandoned(status, &mut robot);
         if status.is_done() {
             self.finished = Some(status);
         }
         status
     }
 
-    fn halt_abandoned(&mut self, root: Status) {
+    fn halt_abandoned(&mut self, root: Status, robot: &mut Option<&mut dyn sparta_drivers::Robot>) {
         // Rule 1: running last tick, not ticked now.
         let prev = std::mem::take(&mut self.running);
         for id in prev {
             let s = &self.leaves[id.0 as usize];
             if s.running() && s.stamp() != self.tick_no {
-                self.halt(id);
+                self.halt(id, reborrow(robot));
             }
         }
         // Rules 2 and 3: ran now, but something above it finished.
@@ -266,7 +267,7 @@ impl Mission {
             let abandoned =
                 root.is_done() || (slot.under_race && self.race_finished_above(slot.node, &mut statuses));
             if abandoned {
-                self.halt(id);
+                self.halt(id, reborrow(robot));
             } else {
                 self.running.push(id);
             }
@@ -309,11 +310,11 @@ impl Mission {
         cache.get_or_insert_with(|| node_statuses(&self.program, &self.trace))
     }
 
-    fn halt(&mut self, id: LeafId) {
+    fn halt(&mut self, id: LeafId, robot: Option<&mut dyn sparta_drivers::Robot>) {
         let s = &mut self.leaves[id.0 as usize];
         if s.running() {
             match &mut s.body {
-                Body::Leaf(leaf) => leaf.halt(),
+                Body::Leaf(leaf) => leaf.halt(robot),
                 Body::Constant(_) => {}
                 // Its running leaves are halted by the same rules; the tree restarts when next ticked.
                 Body::Island(_) => {}
@@ -325,15 +326,32 @@ impl Mission {
 
     /// Stop the mission: halt every running leaf (link loss, bumper, user abort).
     pub fn halt_all(&mut self) {
+        self.halt_all_on(None);
+    }
+
+    /// [`Mission::halt_all`], letting the halted leaves stop what they commanded on `robot`.
+    pub fn halt_all_on(&mut self, mut robot: Option<&mut dyn sparta_drivers::Robot>) {
         self.trace.halted.clear();
         for id in std::mem::take(&mut self.running) {
-            self.halt(id);
+            self.halt(id, reborrow(&mut robot));
         }
     }
 
     /// The status of every node of the program's shape at the last tick (`None`: not ticked).
     pub fn node_statuses(&self) -> Vec<Option<Status>> {
         node_statuses(&self.program, &self.trace)
+    }
+}
+
+/// A shorter-lived handle on the same robot (the match is the coercion that shortens the trait
+/// object's lifetime, which `as_deref_mut` alone does not do).
+#[allow(clippy::needless_match)]
+fn reborrow<'s>(
+    robot: &'s mut Option<&mut dyn sparta_drivers::Robot>,
+) -> Option<&'s mut dyn sparta_drivers::Robot> {
+    match robot {
+        Some(r) => Some(&mut **r),
+        None => None,
     }
 }
 
@@ -349,8 +367,9 @@ struct Env<'a> {
 }
 
 impl Env<'_> {
-    /// bonsai's action callback: tick leaf `id` and record what it did.
-    #[inline]
+    /// bonsai's action callback: tick leaf `id` and record what it did. Inlined into bonsai's
+    /// loop; islands, which recurse, go through [`Env::island_leaf`], kept out of line.
+    #[inline(always)]
     fn tick_leaf(&mut self, id: LeafId) -> (bonsai_bt::Status, f64) {
         let i = id.0 as usize;
         let state = &mut self.leaves[i];
@@ -365,12 +384,7 @@ impl Env<'_> {
                 }
                 status
             }
-            Body::Island(tree) => {
-                let mut tree = tree.take().unwrap_or_else(|| unreachable!("an island cannot contain itself"));
-                let status = self.tick_island(&mut tree, resumed);
-                self.leaves[i].body = Body::Island(Some(tree));
-                status
-            }
+            Body::Island(_) => self.island_leaf(i, resumed),
         };
         self.leaves[i].mark = self.stamp | code(status);
         self.trace.ticked.push((id, status));
@@ -382,6 +396,17 @@ impl Env<'_> {
             Status::Success => (bonsai_bt::Status::Success, self.dt),
             Status::Failure => (bonsai_bt::Status::Failure, self.dt),
         }
+    }
+
+    /// Tick the island behind leaf `i`: take its tree out of the table (so that its leaves can be
+    /// ticked), tick it, put it back.
+    #[inline(never)]
+    fn island_leaf(&mut self, i: usize, resumed: bool) -> Status {
+        let Body::Island(slot) = &mut self.leaves[i].body else { unreachable!("leaf {i} is an island") };
+        let mut tree = slot.take().unwrap_or_else(|| unreachable!("an island cannot contain itself"));
+        let status = self.tick_island(&mut tree, resumed);
+        self.leaves[i].body = Body::Island(Some(tree));
+        status
     }
 
     /// Tick an island's tree; a fresh start (not resuming) begins it from scratch.

@@ -89,7 +89,7 @@ pub fn run(
             break status;
         }
         if sim.time() >= opts.max_time_s {
-            mission.halt_all();
+            mission.halt_all_on(Some(&mut sim));
             break Status::Running;
         }
         dt = sim.end_cycle();

@@ -75,7 +75,7 @@ impl Leaf for Probe {
         self.script[self.step.min(self.script.len() - 1)]
     }
 
-    fn halt(&mut self) {
+    fn halt(&mut self, _robot: Option<&mut dyn sparta_drivers::Robot>) {
         self.counts.halts.fetch_add(1, SeqCst);
     }
 }

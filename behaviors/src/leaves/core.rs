@@ -264,7 +264,7 @@ impl Leaf for Wait {
         }
     }
 
-    fn halt(&mut self) {
+    fn halt(&mut self, _robot: Option<&mut dyn sparta_drivers::Robot>) {
         self.elapsed = 0.0;
     }
 }
@@ -307,7 +307,7 @@ mod tests {
         let mut w = build("wait", &args);
         w.tick(&mut ctx(&mut bb, 0.0, false));
         w.tick(&mut ctx(&mut bb, 0.1, true));
-        w.halt();
+        w.halt(None);
         assert_eq!(w.tick(&mut ctx(&mut bb, 0.1, false)), Status::Running);
         assert_eq!(w.tick(&mut ctx(&mut bb, 0.1, true)), Status::Running);
         assert_eq!(w.tick(&mut ctx(&mut bb, 0.1, true)), Status::Success);

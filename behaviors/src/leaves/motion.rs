@@ -163,8 +163,9 @@ impl Leaf for DriveDistance {
         }
     }
 
-    fn halt(&mut self) {
+    fn halt(&mut self, robot: Option<&mut dyn Robot>) {
         self.start = None;
+        stop(robot);
     }
 }
 
@@ -208,8 +209,9 @@ impl Leaf for TurnBy {
         }
     }
 
-    fn halt(&mut self) {
+    fn halt(&mut self, robot: Option<&mut dyn Robot>) {
         self.target = None;
+        stop(robot);
     }
 }
 
