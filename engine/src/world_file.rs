@@ -433,20 +433,9 @@ fn round(x: f64) -> f64 {
     (x * 1e6).round() / 1e6
 }
 
-/// The robot's placement. (The engine does not depend on nalgebra itself; a landmark's docking
-/// pose at distance 0 is the pose at its position facing against its normal.)
-fn placement(
-    profile: String,
-    (x, y, heading): (f64, f64, f64),
-    odometry_error: Option<f64>,
-) -> RobotPlacement {
-    let at = Landmark {
-        id: String::new(),
-        position: P2::new(x, y),
-        normal: heading - std::f64::consts::PI,
-        geometry: LandmarkGeometry::default(),
-    };
-    RobotPlacement { profile, start: at.docking_pose(0.0), odometry_error }
+/// The robot's placement.
+fn placement(profile: String, (x, y, heading): (f64, f64, f64), odometry_error: Option<f64>) -> RobotPlacement {
+    RobotPlacement { profile, start: nalgebra::Isometry2::new(nalgebra::Vector2::new(x, y), heading), odometry_error }
 }
 
 /// `robot.profile` as a built-in name or a file relative to `dir`.
