@@ -29,6 +29,15 @@ impl Scene {
         Self { walls: world.walls(), shapes }
     }
 
+    /// Move the moving obstacles (the last shapes of a scene made by [`Scene::at`]) to time `t`,
+    /// leaving the static ones as they are.
+    pub fn move_to(&mut self, world: &World, t: f64) {
+        let first_moving = self.shapes.len() - world.moving_obstacles.len().min(self.shapes.len());
+        for (slot, m) in self.shapes[first_moving..].iter_mut().zip(&world.moving_obstacles) {
+            *slot = m.shape_at(t);
+        }
+    }
+
     /// The nearest surface along the ray from `origin` in unit direction `dir`.
     pub fn ray(&self, origin: P2, dir: V2) -> Option<(Hit, Surface)> {
         let mut best = Shape::Polygon(self.walls.clone()).ray(origin, dir).map(|mut h| {
@@ -56,5 +65,58 @@ impl Scene {
             .map(|(a, b)| crate::geometry::distance_to_segment(p, a, b))
             .fold(f64::INFINITY, f64::min);
         self.shapes.iter().map(|s| s.distance(p)).fold(wall, f64::min)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::{Circle, Shape};
+    use crate::world::{MovingObstacle, RobotPlacement};
+
+    fn world() -> World {
+        World {
+            name: "t".into(),
+            min: P2::new(0.0, 0.0),
+            max: P2::new(10.0, 10.0),
+            obstacles: vec![Shape::Circle(Circle { center: P2::new(8.0, 8.0), radius: 0.5 })],
+            unknown_obstacles: vec![],
+            moving_obstacles: vec![MovingObstacle {
+                shape: Shape::Circle(Circle { center: P2::new(2.0, 5.0), radius: 0.25 }),
+                waypoints: vec![P2::new(2.0, 5.0), P2::new(8.0, 5.0)],
+                speed: 0.5,
+            }],
+            landmarks: vec![],
+            points_of_interest: vec![],
+            robot: RobotPlacement {
+                profile: "sparta".into(),
+                start: nalgebra::Isometry2::identity(),
+                odometry_error: None,
+            },
+            mission: None,
+        }
+    }
+
+    #[test]
+    fn moving_a_scene_matches_building_it_anew() {
+        let w = world();
+        let mut s = Scene::at(&w, 0.0);
+        s.move_to(&w, 3.0);
+        assert_eq!(s.shapes, Scene::at(&w, 3.0).shapes);
+    }
+
+    #[test]
+    fn rays_hit_the_nearest_surface_and_walls_face_inwards() {
+        let s = Scene::at(&world(), 0.0);
+        // From (0.5, 5) east: the moving disc at x = 2 ± 0.25 comes first.
+        let (h, what) = s.ray(P2::new(0.5, 5.0), V2::new(1.0, 0.0)).unwrap();
+        assert_eq!(what, Surface::Obstacle(1));
+        assert!((h.distance - 1.25).abs() < 1e-12);
+        // North from (5, 1): the wall at y = 10, its normal facing back at the robot.
+        let (h, what) = s.ray(P2::new(5.0, 1.0), V2::new(0.0, 1.0)).unwrap();
+        assert_eq!(what, Surface::Wall);
+        assert!((h.distance - 9.0).abs() < 1e-12);
+        assert!((h.normal - V2::new(0.0, -1.0)).norm() < 1e-12);
+        assert!((s.clearance(P2::new(5.0, 1.0)) - 1.0).abs() < 1e-12);
     }
 }

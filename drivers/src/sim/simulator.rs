@@ -173,7 +173,7 @@ impl Sim {
         for _ in 0..steps {
             self.t += h;
             if moving {
-                self.scene = Scene::at(&self.world, self.t);
+                self.scene.move_to(&self.world, self.t);
             }
             self.physics_step(h);
             let rate = self.profile.pan.max_rate_radps * h;
