@@ -6,6 +6,7 @@
 //! check a tree before a robot moves and generate the leaf reference from the declarations.
 
 pub mod blackboard;
+pub mod fusion;
 pub mod leaf;
 pub mod leaves;
 pub mod status;

@@ -434,8 +434,16 @@ fn round(x: f64) -> f64 {
 }
 
 /// The robot's placement.
-fn placement(profile: String, (x, y, heading): (f64, f64, f64), odometry_error: Option<f64>) -> RobotPlacement {
-    RobotPlacement { profile, start: nalgebra::Isometry2::new(nalgebra::Vector2::new(x, y), heading), odometry_error }
+fn placement(
+    profile: String,
+    (x, y, heading): (f64, f64, f64),
+    odometry_error: Option<f64>,
+) -> RobotPlacement {
+    RobotPlacement {
+        profile,
+        start: nalgebra::Isometry2::new(nalgebra::Vector2::new(x, y), heading),
+        odometry_error,
+    }
 }
 
 /// `robot.profile` as a built-in name or a file relative to `dir`.
