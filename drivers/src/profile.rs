@@ -348,6 +348,27 @@ impl Profile {
         out
     }
 
+    /// Where sonar `i` sits and which way it looks, in the world frame, for a robot at
+    /// `pose_world_robot` with the turntable at `pan` (the ring turns with the turntable).
+    pub fn sonar_mount(
+        &self,
+        pose_world_robot: &nalgebra::Isometry2<f64>,
+        pan: f64,
+        i: usize,
+    ) -> (crate::geometry::P2, f64) {
+        mount(pose_world_robot, pan + self.sonar_angle(i), self.sonar.ring_radius_m)
+    }
+
+    /// Where infrared detector `i` sits and which way it looks, as [`Profile::sonar_mount`].
+    pub fn ir_mount(
+        &self,
+        pose_world_robot: &nalgebra::Isometry2<f64>,
+        pan: f64,
+        i: usize,
+    ) -> (crate::geometry::P2, f64) {
+        mount(pose_world_robot, pan + self.ir_angle(i), self.ir.ring_radius_m)
+    }
+
     /// Direction of sonar `i` relative to the turntable's zero, radians.
     pub fn sonar_angle(&self, i: usize) -> f64 {
         self.sonar.first_angle + 2.0 * std::f64::consts::PI * i as f64 / self.sonar.count.max(1) as f64
@@ -359,9 +380,28 @@ impl Profile {
     }
 }
 
+/// A sensor on the turntable ring at `angle` (robot frame, pan included) and `radius`.
+fn mount(pose: &nalgebra::Isometry2<f64>, angle: f64, radius: f64) -> (crate::geometry::P2, f64) {
+    let heading = pose.rotation.angle() + angle;
+    let centre = crate::geometry::P2::from(pose.translation.vector);
+    (centre + crate::geometry::V2::new(heading.cos(), heading.sin()) * radius, heading)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn sensors_sit_on_the_ring_and_turn_with_the_turntable() {
+        let p = Profile::sparta();
+        let pose = nalgebra::Isometry2::new(nalgebra::Vector2::new(1.0, 2.0), std::f64::consts::FRAC_PI_2);
+        // Sonar 2 is at 90° on the ring; robot faces +y, so it looks along −x from (0.8, 2).
+        let (o, h) = p.sonar_mount(&pose, 0.0, 2);
+        assert!((o.x - 0.8).abs() < 1e-12 && (o.y - 2.0).abs() < 1e-12);
+        assert!((h - std::f64::consts::PI).abs() < 1e-12);
+        let (_, h) = p.sonar_mount(&pose, std::f64::consts::FRAC_PI_2, 0);
+        assert!((h - std::f64::consts::PI).abs() < 1e-12);
+    }
 
     #[test]
     fn every_field_reads_and_writes_back() {

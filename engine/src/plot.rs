@@ -1,0 +1,122 @@
+//! PNG plots with plotters: line charts (match-index curves, fig. 3.8) and heat maps (SSD
+//! surfaces, fig. 3.7). Text is drawn with the DejaVu Sans font shipped by the `dejavu` crate,
+//! registered once before the first plot (plotters' ab_glyph backend panics without a font).
+
+use std::path::Path;
+use std::sync::Once;
+
+use plotters::prelude::*;
+
+static FONT: Once = Once::new();
+
+fn register_font() {
+    FONT.call_once(|| {
+        // The bytes are a valid TrueType font shipped by the crate; failure would only lose text.
+        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, dejavu::sans::regular());
+    });
+}
+
+/// One named line of a chart.
+pub struct Series<'a> {
+    pub name: &'a str,
+    pub points: &'a [(f64, f64)],
+}
+
+/// A heat map: `values[j * width + i]` for cell (i, j), `None` outside the plotted region.
+pub struct HeatMap<'a> {
+    pub title: &'a str,
+    pub width: usize,
+    pub height: usize,
+    pub values: &'a [Option<f64>],
+}
+
+fn err(e: impl std::fmt::Display) -> String {
+    format!("cannot draw the plot: {e}")
+}
+
+/// Draw `series` as lines (left panel) and, if given, `heat` as a heat map (right panel) into
+/// a PNG at `path`.
+pub fn chart_png(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[Series<'_>],
+    heat: Option<&HeatMap<'_>>,
+) -> Result<(), String> {
+    register_font();
+    let (w, h) = (if heat.is_some() { 1400u32 } else { 800 }, 600u32);
+    let mut buf = vec![0u8; (w * h * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+        root.fill(&WHITE).map_err(err)?;
+        let (left, right) =
+            if heat.is_some() { root.split_horizontally(800) } else { (root.clone(), root.clone()) };
+        let mut chart = ChartBuilder::on(&left)
+            .caption(title, ("sans-serif", 22))
+            .margin(15)
+            .x_label_area_size(40)
+            .y_label_area_size(55)
+            .build_cartesian_2d(0.0..1.0, 0.0..1.0)
+            .map_err(err)?;
+        chart.configure_mesh().x_desc(x_label).y_desc(y_label).draw().map_err(err)?;
+        for (k, s) in series.iter().enumerate() {
+            let color = Palette99::pick(k).to_rgba();
+            chart
+                .draw_series(LineSeries::new(s.points.iter().copied(), color.stroke_width(2)))
+                .map_err(err)?
+                .label(s.name)
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .position(SeriesLabelPosition::LowerRight)
+            .draw()
+            .map_err(err)?;
+        if let Some(hm) = heat {
+            let mut c = ChartBuilder::on(&right)
+                .caption(hm.title, ("sans-serif", 20))
+                .margin(15)
+                .x_label_area_size(30)
+                .y_label_area_size(40)
+                .build_cartesian_2d(0..hm.width, 0..hm.height)
+                .map_err(err)?;
+            c.configure_mesh().disable_mesh().draw().map_err(err)?;
+            let max = hm.values.iter().flatten().copied().fold(0.0f64, f64::max).max(1e-12);
+            c.draw_series(hm.values.iter().enumerate().filter_map(|(k, v)| {
+                v.map(|v| {
+                    let (i, j) = (k % hm.width, k / hm.width);
+                    let color = ViridisRGB::get_color(v / max);
+                    Rectangle::new([(i, j), (i + 1, j + 1)], color.filled())
+                })
+            }))
+            .map_err(err)?;
+        }
+        root.present().map_err(err)?;
+    }
+    let img = image::RgbImage::from_raw(w, h, buf).ok_or_else(|| err("buffer size"))?;
+    img.save(path).map_err(|e| format!("cannot write {}: {e}", path.display()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn draws_a_chart_with_text_and_a_heat_map() {
+        let dir = std::env::temp_dir().join(format!("sparta-plot-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("c.png");
+        let pts = [(0.0, 0.2), (0.5, 0.9), (1.0, 0.4)];
+        let vals: Vec<Option<f64>> = (0..100).map(|k| (k % 3 != 0).then_some(k as f64)).collect();
+        let heat = HeatMap { title: "surface", width: 10, height: 10, values: &vals };
+        chart_png(&path, "curves", "threshold", "index", &[Series { name: "a", points: &pts }], Some(&heat))
+            .unwrap();
+        let img = image::open(&path).unwrap().to_rgb8();
+        assert_eq!(img.dimensions(), (1400, 600));
+        // Not blank: some pixels are not white.
+        assert!(img.pixels().any(|p| p.0 != [255, 255, 255]));
+    }
+}
