@@ -189,11 +189,14 @@ impl Sim {
         let centre = P2::from(pose.translation.vector);
         let gap = self.scene.clearance(centre) - r;
         if gap < 0.0 {
-            // Contact: undo the step, stop, press the bumper on the side of the contact.
+            // Contact: undo the step, stop, press the bumper on the side of the contact — the half
+            // of the disc nearer the surface (a moving obstacle can reach a standing robot from
+            // behind, so the direction of motion does not tell).
             let here = P2::from(self.pose.translation.vector);
-            let heading = V2::new(self.pose.rotation.angle().cos(), self.pose.rotation.angle().sin());
-            let moving_forward = (centre - here).dot(&heading) >= 0.0 && motion.v >= 0.0;
-            self.bumpers = BumperState { front: moving_forward, back: !moving_forward };
+            let heading = V2::new(pose.rotation.angle().cos(), pose.rotation.angle().sin());
+            let front =
+                self.scene.clearance(centre + heading * r) <= self.scene.clearance(centre - heading * r);
+            self.bumpers = BumperState { front, back: !front };
             self.motion = Motion::default();
             self.command = (0.0, 0.0);
             if !self.in_contact {
@@ -360,5 +363,346 @@ impl Robot for Sim {
     }
     fn camera(&mut self) -> &mut dyn Camera {
         self
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
+
+    use nalgebra::Vector2;
+
+    use super::*;
+    use crate::geometry::{Circle, Polygon, Shape};
+    use crate::world::{MovingObstacle, RobotPlacement};
+
+    /// An empty `w` × `h` room with the robot at (`x`, `y`) heading `heading` (radians).
+    fn room(w: f64, h: f64, x: f64, y: f64, heading: f64) -> World {
+        World {
+            name: "test_room".into(),
+            min: P2::new(0.0, 0.0),
+            max: P2::new(w, h),
+            obstacles: vec![],
+            unknown_obstacles: vec![],
+            moving_obstacles: vec![],
+            landmarks: vec![],
+            points_of_interest: vec![],
+            robot: RobotPlacement {
+                profile: "sparta".into(),
+                start: Isometry2::new(Vector2::new(x, y), heading),
+                odometry_error: None,
+            },
+            mission: None,
+        }
+    }
+
+    fn sim(world: World) -> Sim {
+        Sim::new(world, Profile::sparta(), 7)
+    }
+
+    fn x(sim: &Sim) -> f64 {
+        sim.true_pose().translation.vector.x
+    }
+
+    fn fire_all(sim: &mut Sim) {
+        sim.sonar().fire(0xFF).unwrap();
+        sim.ir().fire(0xFF).unwrap();
+    }
+
+    /// Advance in 0.1 s slices until `done` holds or `limit_s` more seconds have passed.
+    fn advance_until(sim: &mut Sim, limit_s: f64, mut done: impl FnMut(&Sim) -> bool) {
+        let end = sim.time() + limit_s;
+        while !done(sim) && sim.time() < end {
+            sim.advance(0.1);
+        }
+    }
+
+    // Sparta profile, per use (α + τ + λ):
+    //   sonar  0.025 + 0.001  + 0.002 = 0.028 s
+    //   IR     0.002 + 0.0002 + 0.001 = 0.0032 s
+    //   camera 0.1   + 0.1    + 0.005 = 0.205 s
+    //   Δ + κ  0.005 + 0.001          = 0.006 s
+    // All 8 sonars and 8 IR: 8·0.028 + 8·0.0032 + 0.006 = 0.224 + 0.0256 + 0.006 = 0.2556 s.
+    const MU_FULL: f64 = 0.2556;
+    const MU_BARE: f64 = 0.006;
+    const CAMERA: f64 = 0.205;
+
+    #[test]
+    fn cycle_cost_is_eq_4_2_and_time_advances_by_it() {
+        let mut s = sim(room(10.0, 8.0, 5.0, 4.0, 0.0));
+        fire_all(&mut s);
+        assert_eq!(s.usage(), CycleUsage { sonar: 8, ir: 8, frames: 0 });
+        assert!((s.cycle_cost() - MU_FULL).abs() < 1e-12, "{}", s.cycle_cost());
+        let t0 = s.time();
+        let mu = s.end_cycle();
+        assert!((mu - MU_FULL).abs() < 1e-12, "{mu}");
+        assert!((s.time() - t0 - MU_FULL).abs() < 1e-12);
+        // The usage is reset: a cycle without sensing costs Δ + κ only.
+        assert_eq!(s.usage(), CycleUsage::default());
+        let t1 = s.time();
+        let mu = s.end_cycle();
+        assert!((mu - MU_BARE).abs() < 1e-12, "{mu}");
+        assert!((s.time() - t1 - MU_BARE).abs() < 1e-12);
+        assert_eq!(s.stats().cycles, 2);
+        // A partial mask costs only the sensors fired: 3 sonars, 1 IR → 0.084 + 0.0032 + 0.006.
+        s.sonar().fire(0b0000_0111).unwrap();
+        s.ir().fire(0b1000_0000).unwrap();
+        assert!((s.end_cycle() - 0.0932).abs() < 1e-12);
+    }
+
+    #[test]
+    fn sensing_takes_time_the_robot_moves_further_per_cycle() {
+        let mut s = sim(room(20.0, 8.0, 2.0, 4.0, 0.0));
+        s.drive().command(0.5, 0.0).unwrap();
+        // 0.5 m/s at 0.5 m/s² takes 1 s; after 2 s it cruises.
+        s.advance(2.0);
+        assert!((s.drive().odometry().unwrap().v_mps - 0.5).abs() < 1e-12);
+        let x0 = x(&s);
+        fire_all(&mut s);
+        s.end_cycle();
+        // 0.5 m/s × 0.2556 s = 0.1278 m.
+        let full = x(&s) - x0;
+        assert!((full - 0.5 * MU_FULL).abs() < 1e-9, "{full}");
+        let x1 = x(&s);
+        s.end_cycle();
+        // 0.5 m/s × 0.006 s = 0.003 m.
+        let bare = x(&s) - x1;
+        assert!((bare - 0.5 * MU_BARE).abs() < 1e-9, "{bare}");
+    }
+
+    #[test]
+    fn driving_into_a_wall_is_one_contact_until_free_again() {
+        let r = Profile::sparta().drive.robot_radius_m;
+        let mut s = sim(room(10.0, 8.0, 1.0, 4.0, PI));
+        s.drive().command(0.3, 0.0).unwrap();
+        // 0.6 s to reach 0.3 m/s (0.09 m), then 0.53 m at 0.3 m/s: contact after ≈ 2.37 s.
+        advance_until(&mut s, 10.0, |s| s.stats().collisions > 0);
+        assert_eq!(s.stats().collisions, 1);
+        assert!(s.time() > 2.3 && s.time() < 2.5, "{}", s.time());
+        // The step into the wall was undone: the centre is at most one step's travel (0.3 m/s ×
+        // 0.01 s = 3 mm) short of x = r.
+        let stop_x = x(&s);
+        assert!(stop_x >= r - 1e-12 && stop_x < r + 0.003 + 1e-9, "{stop_x}");
+        assert_eq!(s.bumpers().pressed().unwrap(), BumperState { front: true, back: false });
+        assert_eq!(s.stats().min_clearance_m, 0.0);
+        // Staying against the wall is still the same contact, and the base stays stopped.
+        s.advance(1.0);
+        assert_eq!(s.stats().collisions, 1);
+        assert_eq!(x(&s), stop_x);
+        assert_eq!(s.drive().odometry().unwrap().v_mps, 0.0);
+        assert!(matches!(s.drive().command(0.3, 0.0), Err(DriverError::Busy(_))));
+        assert!(matches!(s.drive().command(0.05, 0.2), Err(DriverError::Busy(_))));
+        // Reversing is allowed; 1 cm from the wall the bumper is free.
+        s.drive().command(-0.2, 0.0).unwrap();
+        s.advance(0.5);
+        assert!(x(&s) > r + 0.01, "{}", x(&s));
+        assert!(!s.bumpers().pressed().unwrap().any());
+        assert_eq!(s.stats().collisions, 1);
+        // Driving in again is a second event.
+        s.drive().command(0.3, 0.0).unwrap();
+        advance_until(&mut s, 10.0, |s| s.stats().collisions > 1);
+        assert_eq!(s.stats().collisions, 2);
+        assert!(x(&s) >= r - 1e-12 && x(&s) < r + 0.003 + 1e-9, "{}", x(&s));
+    }
+
+    #[test]
+    fn reversing_into_a_wall_presses_the_back_bumper() {
+        // Heading east, 1 m from the west wall, reversing.
+        let mut s = sim(room(10.0, 8.0, 1.0, 4.0, 0.0));
+        s.drive().command(-0.3, 0.0).unwrap();
+        advance_until(&mut s, 10.0, |s| s.stats().collisions > 0);
+        assert_eq!(s.bumpers().pressed().unwrap(), BumperState { front: false, back: true });
+        assert!(matches!(s.drive().command(-0.1, 0.0), Err(DriverError::Busy(_))));
+        s.drive().command(0.1, 0.0).unwrap();
+    }
+
+    /// A 0.25 m disc walking along y = 4 from `from` to `to` (then back) at 0.5 m/s.
+    fn walker(from: f64, to: f64) -> MovingObstacle {
+        MovingObstacle {
+            shape: Shape::Circle(Circle { center: P2::new(from, 4.0), radius: 0.25 }),
+            waypoints: vec![P2::new(from, 4.0), P2::new(to, 4.0)],
+            speed: 0.5,
+        }
+    }
+
+    #[test]
+    fn a_moving_obstacle_walking_into_a_standing_robot_is_a_contact() {
+        // Robot at (3, 4) facing east; the walker comes from x = 6 to x = 3.4 and back. Centres
+        // touch at 0.38 + 0.25 = 0.63 m, i.e. walker at x = 3.63: t = (6 − 3.63)/0.5 = 4.74 s.
+        // It turns at x = 3.4 (t = 5.2 s) and is 1 cm clear again at x = 3.64: t = 5.68 s.
+        // Period 2·2.6/0.5 = 10.4 s: the next contact starts at 10.4 + 4.74 = 15.14 s.
+        let mut w = room(10.0, 8.0, 3.0, 4.0, 0.0);
+        w.moving_obstacles.push(walker(6.0, 3.4));
+        let mut s = sim(w);
+        let start = s.true_pose();
+        s.advance(4.7);
+        assert_eq!(s.stats().collisions, 0);
+        s.advance(0.1);
+        assert_eq!(s.stats().collisions, 1, "contact at t = 4.74 s");
+        assert_eq!(s.bumpers().pressed().unwrap(), BumperState { front: true, back: false });
+        // Still overlapping until 5.68 s: one event; the robot is not pushed.
+        s.advance(0.8);
+        assert_eq!(s.stats().collisions, 1);
+        assert!(s.bumpers().pressed().unwrap().front);
+        s.advance(0.2);
+        assert!(!s.bumpers().pressed().unwrap().any(), "free at t = 5.8 s");
+        assert_eq!(s.true_pose(), start);
+        s.advance(15.1 - s.time());
+        assert_eq!(s.stats().collisions, 1);
+        s.advance(0.1);
+        assert_eq!(s.stats().collisions, 2);
+    }
+
+    #[test]
+    fn a_moving_obstacle_reaching_the_back_presses_the_back_bumper() {
+        // The walker comes from behind (x = 0.5 → 2.6) to the robot at (3, 4) facing east:
+        // contact when it passes x = 3 − 0.63 = 2.37, at t = 1.87/0.5 = 3.74 s.
+        let mut w = room(10.0, 8.0, 3.0, 4.0, 0.0);
+        w.moving_obstacles.push(walker(0.5, 2.6));
+        let mut s = sim(w);
+        s.advance(3.7);
+        assert_eq!(s.stats().collisions, 0);
+        s.advance(0.1);
+        assert_eq!(s.stats().collisions, 1);
+        assert_eq!(s.bumpers().pressed().unwrap(), BumperState { front: false, back: true });
+        // Driving away (forward) is allowed, backing into it is not.
+        assert!(matches!(s.drive().command(-0.2, 0.0), Err(DriverError::Busy(_))));
+        s.drive().command(0.2, 0.0).unwrap();
+    }
+
+    #[test]
+    fn min_clearance_is_the_closest_approach() {
+        // A 4 m partition along y = 2.8…3.0 from x = 4 to 8 in a 12 × 6 room; the robot drives
+        // east along y = 2 from (1, 2).
+        //   start: west wall 1.0 − 0.38 = 0.62, south wall 2 − 0.38 = 1.62,
+        //          partition corner √(3² + 0.8²) − 0.38 = 2.72  → 0.62
+        //   beside the partition: 0.8 − 0.38 = 0.42
+        let mut w = room(12.0, 6.0, 1.0, 2.0, 0.0);
+        let v = P2::new;
+        w.obstacles.push(Shape::Polygon(Polygon {
+            vertices: vec![v(4.0, 2.8), v(8.0, 2.8), v(8.0, 3.0), v(4.0, 3.0)],
+        }));
+        let mut s = sim(w);
+        assert!((s.stats().min_clearance_m - 0.62).abs() < 1e-12);
+        s.drive().command(0.5, 0.0).unwrap();
+        // Up to x = 3 the robot only moves away from the west wall and the corner is
+        // √(1 + 0.64) − 0.38 = 0.90 away: the start is still the closest approach.
+        advance_until(&mut s, 20.0, |s| x(s) >= 3.0);
+        assert!((s.stats().min_clearance_m - 0.62).abs() < 1e-12, "{}", s.stats().min_clearance_m);
+        advance_until(&mut s, 20.0, |s| x(s) >= 9.0);
+        s.drive().stop().unwrap();
+        s.advance(1.0);
+        assert!((s.stats().min_clearance_m - 0.42).abs() < 1e-9, "{}", s.stats().min_clearance_m);
+        assert_eq!(s.stats().collisions, 0);
+        assert!((s.true_pose().translation.vector.y - 2.0).abs() < 1e-12, "drives straight");
+    }
+
+    #[test]
+    fn the_pan_unit_turns_at_its_rate_and_never_overshoots() {
+        let mut s = sim(room(10.0, 8.0, 5.0, 4.0, 0.0));
+        s.pan().command(FRAC_PI_2).unwrap();
+        // 90°/s for 0.5 s = 45°.
+        s.advance(0.5);
+        assert!((s.pan().angle().unwrap() - FRAC_PI_4).abs() < 1e-12, "{}", s.pan().angle().unwrap());
+        let mut last = FRAC_PI_4;
+        for _ in 0..100 {
+            s.advance(0.01);
+            let a = s.pan().angle().unwrap();
+            assert!(a >= last - 1e-15 && a <= FRAC_PI_2 + 1e-12, "{a}");
+            last = a;
+        }
+        assert!((last - FRAC_PI_2).abs() < 1e-12);
+        // Beyond the limits the target is clamped (±180°).
+        s.pan().command(4.0).unwrap();
+        s.advance(3.0);
+        assert!((s.pan().angle().unwrap().abs() - PI).abs() < 1e-9);
+        assert!(s.pan().command(f64::NAN).is_err());
+    }
+
+    fn cluttered() -> World {
+        let mut w = room(10.0, 8.0, 1.0, 1.0, 0.0);
+        let v = P2::new;
+        w.obstacles.push(Shape::Polygon(Polygon {
+            vertices: vec![v(2.5, 1.5), v(3.5, 1.5), v(3.5, 2.5), v(2.5, 2.5)],
+        }));
+        w.obstacles.push(Shape::Circle(Circle { center: v(2.0, 6.0), radius: 0.3 }));
+        w.moving_obstacles.push(MovingObstacle {
+            shape: Shape::Circle(Circle { center: v(6.0, 1.0), radius: 0.25 }),
+            waypoints: vec![v(6.0, 1.0), v(6.0, 7.0)],
+            speed: 0.5,
+        });
+        w
+    }
+
+    /// Every echo and the final odometry of a fixed 40-cycle drive.
+    fn replay(seed: u64) -> (Vec<Echo>, OdometryReading) {
+        let mut w = cluttered();
+        // A gentle left arc (radius 6 m) from (1, 4): about 2.8 m, clear of everything.
+        w.robot.start = Isometry2::new(Vector2::new(1.0, 4.0), 0.0);
+        let mut s = Sim::new(w, Profile::sparta(), seed);
+        let mut echoes = vec![];
+        for _ in 0..40 {
+            echoes.extend(s.sonar().fire(0xFF).unwrap());
+            s.ir().fire(0xFF).unwrap();
+            s.drive().command(0.3, 0.05).unwrap();
+            s.end_cycle();
+        }
+        assert_eq!(s.stats().collisions, 0);
+        (echoes, s.drive().odometry().unwrap())
+    }
+
+    #[test]
+    fn a_seed_fixes_the_run() {
+        let (a, b, c) = (replay(3), replay(3), replay(4));
+        assert_eq!(a, b);
+        assert!(a.0.iter().any(|e| matches!(e, Echo::Range(_))));
+        assert_ne!(a.0, c.0, "sonar noise differs");
+        assert_ne!(a.1, c.1, "odometry differs");
+    }
+
+    #[test]
+    fn a_frame_is_640_by_480_and_costs_the_camera_time() {
+        let mut s = sim(cluttered());
+        let frame = s.camera().grab().unwrap();
+        assert_eq!(frame.dimensions(), (640, 480));
+        assert_eq!(s.usage().frames, 1);
+        // 0.205 + 0.006 = 0.211 s.
+        assert!((s.cycle_cost() - (CAMERA + MU_BARE)).abs() < 1e-12);
+        assert!((s.end_cycle() - 0.211).abs() < 1e-12);
+    }
+
+    /// Drive straight until the true centre has covered 5 m, stop, and return (odometry
+    /// distance, true distance).
+    fn five_metres(odometry_error: f64, seed: u64) -> (f64, f64) {
+        let mut w = room(10.0, 8.0, 1.0, 4.0, 0.0);
+        w.robot.odometry_error = Some(odometry_error);
+        let mut s = Sim::new(w, Profile::sparta(), seed);
+        s.drive().command(0.5, 0.0).unwrap();
+        while s.stats().distance_m < 5.0 {
+            s.end_cycle();
+        }
+        s.drive().stop().unwrap();
+        s.advance(1.0);
+        assert_eq!(s.stats().collisions, 0);
+        (s.drive().odometry().unwrap().distance_m, s.stats().distance_m)
+    }
+
+    #[test]
+    fn odometry_distance_follows_the_true_distance() {
+        let (odo, truth) = five_metres(0.0, 1);
+        // 5 m plus the braking distance 0.5²/(2·1.0) = 0.125 m (and < 3 mm of the last cycle).
+        assert!(truth > 5.12 && truth < 5.13, "{truth}");
+        assert!((odo - truth).abs() < 1e-9, "exact without error: {odo} vs {truth}");
+        // e = 0.15, ρ = 0.2 (odometry.rs): along-track variance σ_k² L² + σ_s² L with
+        // σ_k² = 0.95·0.8·0.15² = 0.0171 and σ_s² = 0.5·0.2·0.15²·10 = 0.0225 m:
+        // at L = 5.125 m, 0.449 + 0.115 = 0.564 m², σ = 0.75 m. Each run within 3σ = 2.25 m.
+        let errors: Vec<f64> = (0..10)
+            .map(|seed| {
+                let (odo, truth) = five_metres(0.15, seed);
+                odo - truth
+            })
+            .collect();
+        assert!(errors.iter().all(|e| e.abs() < 2.25), "{errors:?}");
+        assert!(errors.iter().any(|e| e.abs() > 0.01), "the error is there: {errors:?}");
     }
 }

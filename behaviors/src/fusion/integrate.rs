@@ -1,0 +1,277 @@
+//! Class-2 integration of sonar and infrared (SPEC §2, Table 3.1 with its inner branch as SPEC
+//! resolves it) and the 3×3 averaging mask of fig. 3.6(d): one per-scan map from one scan.
+//!
+//! [`UtIr`] keeps its buffers between scans and visits only the cells the beams reach, which is
+//! what makes a scan cost tens of microseconds; [`ut_ir_map`] is the same as a plain function.
+
+use sparta_drivers::geometry::P2;
+
+use super::grid::Grid;
+use super::infrared::IrEnvelope;
+use super::scan::{Scan, SensorModels};
+use super::sonar::{Footprint, SonarBeam, Zone, combine_readings};
+
+/// Table 3.1's value for a cell in ZONE1 of a sonar: O_j of the infrared detectors whose
+/// envelope (within R_ir) contains `p`, or 1 ("sonar says occupied") when none does. When
+/// several detectors cover `p` and disagree, the clear one wins (min over O_j; see
+/// [`super::infrared::ir_map`] for why).
+#[inline]
+pub fn zone1_value(p: P2, envelopes: &[IrEnvelope]) -> f64 {
+    let mut v: f64 = 1.0;
+    for e in envelopes {
+        if e.covers(p) {
+            v = v.min(e.output());
+        }
+    }
+    v
+}
+
+/// Table 3.1 at one cell centre `p`, before the mask: for each fired sonar covering `p`,
+/// ZONE1 → [`zone1_value`], ZONE0 → 0, otherwise no opinion; the covering sonars' values
+/// combine by [`combine_readings`] (Table 3.1 assumes one sonar covers each point; where beams
+/// overlap the more decided value wins, a tie going to empty); no opinion at all → 0.5.
+/// The reference implementation: [`UtIr`] computes the same over whole beams at once.
+pub fn table_3_1_value(p: P2, scan: &Scan, models: &SensorModels) -> f64 {
+    let envelopes: Vec<IrEnvelope> = scan.ir.iter().map(|r| IrEnvelope::new(r, models)).collect();
+    let mut f = 0.5;
+    for beam in scan.sonar.iter().filter_map(|r| SonarBeam::new(r, models)) {
+        let v = match beam.zone(p) {
+            Zone::Zone1 => zone1_value(p, &envelopes),
+            Zone::Zone0 => 0.0,
+            Zone::Unknown => continue,
+        };
+        f = combine_readings(f, v);
+    }
+    f
+}
+
+/// The 3×3 averaging mask of fig. 3.6(d) at cell (i, j) of `src`: the mean of the cell and its
+/// neighbours inside the grid (8 at an edge, 4 at a corner → 6 and 4 cells averaged).
+#[inline]
+pub fn mask_3x3_at(src: &[f64], width: usize, height: usize, i: usize, j: usize) -> f64 {
+    let (i0, i1) = (i.saturating_sub(1), (i + 2).min(width));
+    let (j0, j1) = (j.saturating_sub(1), (j + 2).min(height));
+    let mut sum = 0.0;
+    for k in j0..j1 {
+        let row = &src[k * width..k * width + width];
+        for v in &row[i0..i1] {
+            sum += v;
+        }
+    }
+    sum / ((i1 - i0) * (j1 - j0)) as f64
+}
+
+/// The 3×3 averaging mask of fig. 3.6(d) over every cell of `src` ([`mask_3x3_at`]).
+pub fn mask_3x3(src: &Grid) -> Grid {
+    let mut out = src.like(0.5);
+    for j in 0..src.height {
+        for i in 0..src.width {
+            out.cells[j * src.width + i] = mask_3x3_at(&src.cells, src.width, src.height, i, j);
+        }
+    }
+    out
+}
+
+/// The per-scan UT-IR integrator: Table 3.1 then the 3×3 mask, with its buffers kept between
+/// scans so that a scan touches only the cells within reach of its readings.
+///
+/// Invariants between calls: `raw` is 0.5 everywhere; `out` is 0.5 outside `out_footprint`.
+#[derive(Debug, Clone)]
+pub struct UtIr {
+    raw: Grid,
+    raw_footprint: Footprint,
+    out: Grid,
+    out_footprint: Footprint,
+    beams: Vec<SonarBeam>,
+    envelopes: Vec<IrEnvelope>,
+}
+
+impl UtIr {
+    /// An integrator for maps shaped like `like`.
+    pub fn new(like: &Grid) -> Self {
+        Self {
+            raw: like.like(0.5),
+            raw_footprint: Footprint::new(like.height),
+            out: like.like(0.5),
+            out_footprint: Footprint::new(like.height),
+            beams: Vec::new(),
+            envelopes: Vec::new(),
+        }
+    }
+
+    /// Table 3.1 for every cell, then the 3×3 mask (fig. 3.6(d)): returns the per-scan map
+    /// (0.5 where the scan says nothing) and the cells of it that may differ from 0.5.
+    ///
+    /// Each fired sonar's beam is visited row by row over its chord, out to r + δ (R_ut with no
+    /// echo): ZONE0 → 0, ZONE1 → [`zone1_value`], overlaps by [`combine_readings`]; cells no
+    /// beam reaches are 0.5. The mask then runs over those cells grown by one.
+    pub fn integrate(&mut self, scan: &Scan, models: &SensorModels) -> (&Grid, &Footprint) {
+        for (j, cols) in self.out_footprint.rows() {
+            self.out.cells[j * self.out.width..][cols].fill(0.5);
+        }
+        self.beams.clear();
+        self.beams.extend(scan.sonar.iter().filter_map(|r| SonarBeam::new(r, models)));
+        self.envelopes.clear();
+        self.envelopes.extend(scan.ir.iter().map(|r| IrEnvelope::new(r, models)));
+
+        let (width, height, res) = (self.raw.width, self.raw.height, self.raw.resolution);
+        let origin = self.raw.origin;
+        self.raw_footprint.clear();
+        for beam in &self.beams {
+            let apex = beam.sector.apex;
+            let dx0 = origin.x + 0.5 * res - apex.x;
+            for (j, cols) in beam.sector.spans(&self.raw) {
+                self.raw_footprint.add(j, cols.clone());
+                let dy = origin.y + (j as f64 + 0.5) * res - apex.y;
+                let row = &mut self.raw.cells[j * width..j * width + width];
+                for i in cols {
+                    let dx = dx0 + i as f64 * res;
+                    let v = match beam.zone_offset(dx, dy, dx * dx + dy * dy) {
+                        Zone::Zone0 => 0.0,
+                        Zone::Zone1 => zone1_value(P2::new(apex.x + dx, apex.y + dy), &self.envelopes),
+                        Zone::Unknown => continue,
+                    };
+                    row[i] = combine_readings(row[i], v);
+                }
+            }
+        }
+
+        self.raw_footprint.dilate_into(&mut self.out_footprint, width);
+        for (j, cols) in self.out_footprint.rows() {
+            for i in cols {
+                self.out.cells[j * width + i] = mask_3x3_at(&self.raw.cells, width, height, i, j);
+            }
+        }
+        for (j, cols) in self.raw_footprint.rows() {
+            self.raw.cells[j * width..][cols].fill(0.5);
+        }
+        (&self.out, &self.out_footprint)
+    }
+}
+
+/// The per-scan UT-IR map (Table 3.1, then the 3×3 mask of fig. 3.6(d)) on a grid shaped like
+/// `like`; 0.5 where the scan says nothing.
+pub fn ut_ir_map(like: &Grid, scan: &Scan, models: &SensorModels) -> Grid {
+    UtIr::new(like).integrate(scan, models).0.clone()
+}
+
+#[cfg(test)]
+mod tests {
+    use sparta_drivers::Echo;
+
+    use super::*;
+    use crate::fusion::scan::{IrReading, SonarReading};
+    use crate::fusion::sonar::tests::models;
+
+    /// 1 m × 0.5 m at 0.05 m, sensors at the left edge looking along +x through row 5.
+    fn tiny() -> Grid {
+        Grid::new(P2::new(0.0, -0.25), 0.05, 20, 10, 0.5)
+    }
+
+    fn sonar(range: f64) -> SonarReading {
+        SonarReading { origin: P2::new(0.0, 0.0), heading: 0.0, echo: Echo::Range(range) }
+    }
+
+    fn ir(seen: bool) -> IrReading {
+        IrReading { origin: P2::new(0.0, 0.0), heading: 0.0, seen }
+    }
+
+    /// The unmasked Table 3.1 map, through the reference.
+    fn raw(grid: &Grid, scan: &Scan) -> Grid {
+        let m = models();
+        let mut out = grid.like(0.5);
+        for j in 0..grid.height {
+            for i in 0..grid.width {
+                out.set(i, j, table_3_1_value(grid.center(i, j), scan, &m));
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn arc_confirmed_by_infrared_is_occupied() {
+        let g = tiny();
+        let scan = Scan { sonar: vec![sonar(0.6)], ir: vec![ir(true)] };
+        // Cell 11 of row 5 is centred at (0.575, 0.025): on the arc, inside the IR envelope.
+        assert_eq!(raw(&g, &scan).get(11, 5), 1.0);
+    }
+
+    #[test]
+    fn arc_cleared_by_infrared_is_empty() {
+        let g = tiny();
+        let scan = Scan { sonar: vec![sonar(0.6)], ir: vec![ir(false)] };
+        assert_eq!(raw(&g, &scan).get(11, 5), 0.0);
+    }
+
+    #[test]
+    fn arc_outside_every_envelope_is_occupied_by_the_sonar_alone() {
+        let g = tiny();
+        // Beyond R_ir = 0.8 the detector says nothing about the arc at 0.9 m.
+        let scan = Scan { sonar: vec![sonar(0.9)], ir: vec![ir(false)] };
+        assert_eq!(raw(&g, &scan).get(17, 5), 1.0);
+        let scan = Scan { sonar: vec![sonar(0.6)], ir: vec![] };
+        assert_eq!(raw(&g, &scan).get(11, 5), 1.0);
+    }
+
+    #[test]
+    fn empty_zone_is_free_and_the_rest_unknown() {
+        let g = tiny();
+        let scan = Scan { sonar: vec![sonar(0.6)], ir: vec![ir(true)] };
+        let r = raw(&g, &scan);
+        assert_eq!(r.get(5, 5), 0.0);
+        assert_eq!(r.get(15, 5), 0.5);
+        assert_eq!(r.get(5, 0), 0.5);
+    }
+
+    #[test]
+    fn mask_averages_the_nine_neighbours_by_hand() {
+        // Sonar alone at 0.6 m (ZONE0: d < 0.55, ZONE1: 0.55 ≤ d ≤ 0.65). Rows 4, 5, 6 are
+        // centred at y = −0.025, 0.025, 0.075; columns 9–13 at x = 0.475 … 0.675. Distances:
+        // column 10 ≈ 0.526–0.530 (ZONE0), 11 ≈ 0.576–0.580 and 12 ≈ 0.626–0.629 (ZONE1),
+        // 13 ≈ 0.676–0.679 (unknown), all within 9° of the axis — inside the 12.5° beam.
+        let g = tiny();
+        let scan = Scan { sonar: vec![sonar(0.6)], ir: vec![] };
+        let r = raw(&g, &scan);
+        let block: Vec<f64> = (4..7).flat_map(|j| (11..14).map(move |i| (i, j))).map(|(i, j)| r.get(i, j)).collect();
+        assert_eq!(block, vec![1.0, 1.0, 0.5, 1.0, 1.0, 0.5, 1.0, 1.0, 0.5]);
+        let smoothed = ut_ir_map(&g, &scan, &models());
+        assert!((smoothed.get(12, 5) - 7.5 / 9.0).abs() < 1e-12);
+        // (10, 5): three ZONE0 columns 9, 10 at 0 and column 11 at 1 → 3/9.
+        assert!((smoothed.get(10, 5) - 3.0 / 9.0).abs() < 1e-12, "{}", smoothed.get(10, 5));
+    }
+
+    #[test]
+    fn mask_at_edges_and_corners_averages_the_cells_inside_the_grid() {
+        let mut g = Grid::new(P2::new(0.0, 0.0), 1.0, 3, 3, 0.0);
+        g.cells = vec![1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0];
+        let m = mask_3x3(&g);
+        assert_eq!(m.get(0, 0), (1.0 + 2.0 + 4.0 + 5.0) / 4.0);
+        assert_eq!(m.get(1, 0), (1.0 + 2.0 + 3.0 + 4.0 + 5.0 + 6.0) / 6.0);
+        assert_eq!(m.get(1, 1), 45.0 / 9.0);
+    }
+
+    #[test]
+    fn fast_path_matches_the_reference_and_the_plain_mask() {
+        let (grid, scan, m) = crate::fusion::method::bench_scan();
+        let mut reference = grid.like(0.5);
+        for j in 0..grid.height {
+            for i in 0..grid.width {
+                reference.set(i, j, table_3_1_value(grid.center(i, j), &scan, &m));
+            }
+        }
+        let expected = mask_3x3(&reference);
+        let mut ut = UtIr::new(&grid);
+        // Twice, so the buffers' reset between scans is exercised too.
+        for _ in 0..2 {
+            let (map, footprint) = ut.integrate(&scan, &m);
+            assert_eq!(map.cells, expected.cells);
+            let mut inside = vec![false; grid.cells.len()];
+            for (j, cols) in footprint.rows() {
+                cols.for_each(|i| inside[j * grid.width + i] = true);
+            }
+            assert!(map.cells.iter().zip(&inside).all(|(&v, &fp)| fp || v == 0.5));
+        }
+        let empty = ut.integrate(&Scan::default(), &m).0;
+        assert!(empty.cells.iter().all(|&v| v == 0.5));
+    }
+}

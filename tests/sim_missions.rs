@@ -1,0 +1,160 @@
+//! End-to-end missions in the simulator, through the library: trees from `trees/`, worlds from
+//! `worlds/`, fixed seeds.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use sparta_drivers::geometry::P2;
+use sparta_engine::sim_run::{RunOptions, RunReport, run};
+use sparta_engine::tree::{Program, load_program, program_from_str};
+use sparta_engine::world_file::{LoadedWorld, load_world};
+
+fn repo() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+fn tree(rel: &str) -> Arc<Program> {
+    let registry = sparta_engine::default_registry();
+    match load_program(&repo().join(rel), &registry) {
+        Ok(p) => Arc::new(p),
+        Err(ds) => panic!("{rel}: {}", ds.iter().map(|d| d.headline()).collect::<Vec<_>>().join("\n")),
+    }
+}
+
+fn tree_from(text: &str) -> Arc<Program> {
+    let registry = sparta_engine::default_registry();
+    match program_from_str(Path::new("inline.yaml"), text, &registry) {
+        Ok(p) => Arc::new(p),
+        Err(ds) => panic!("{}", ds.iter().map(|d| d.headline()).collect::<Vec<_>>().join("\n")),
+    }
+}
+
+fn workspace_1() -> LoadedWorld {
+    match load_world(&repo().join("worlds/workspace_1.yaml")) {
+        Ok(w) => w,
+        Err(ds) => panic!("{}", ds.iter().map(|d| d.headline()).collect::<Vec<_>>().join("\n")),
+    }
+}
+
+fn opts(seed: u64) -> RunOptions {
+    RunOptions { seed, max_time_s: 600.0, realtime: false }
+}
+
+/// One tick as seen from outside: simulated time, true pose (x, y, θ), contacts so far.
+type Sample = (f64, f64, f64, f64, u32);
+
+/// Run `program` in `world` with `seed`; the report and a sample after every tick.
+fn run_sampled(program: Arc<Program>, world: LoadedWorld, seed: u64) -> (RunReport, Vec<Sample>) {
+    let mut samples = vec![];
+    let report = run(program, world.world, world.profile, &opts(seed), |_, sim| {
+        let p = sim.true_pose();
+        let t = p.translation.vector;
+        samples.push((sim.time(), t.x, t.y, p.rotation.angle(), sim.stats().collisions));
+    })
+    .unwrap();
+    (report, samples)
+}
+
+/// Every number of the report but the wall time.
+fn numbers(r: &RunReport) -> impl PartialEq + std::fmt::Debug {
+    (
+        r.outcome,
+        (r.sim_time_s, r.sid_cycles, r.distance_m, r.mean_speed_mps, r.top_speed_mps),
+        (r.collisions, r.min_clearance_m, r.final_position_error_m, r.final_heading_error_deg),
+        (r.calibrations, r.seed),
+    )
+}
+
+#[test]
+fn the_square_succeeds_without_contact() {
+    let (r, _) = run_sampled(tree("trees/square.yaml"), workspace_1(), 0);
+    assert_eq!(r.outcome, "success");
+    assert_eq!(r.collisions, 0);
+    assert!(r.min_clearance_m > 0.0);
+    // Four sides of 0.8 m by odometry, each followed by braking from 0.4 m/s at 1 m/s² while
+    // the corner turn starts: 0.4²/(2·1) = 0.08 m. Perfect odometry gives 4 × 0.88 = 3.52 m.
+    // With the world's 15 % odometry error the per-run scale error dominates: σ_k =
+    // √(0.95·0.8)·0.15 = 0.131, so 1 σ on 3.2 m is 0.42 m (plus slip noise
+    // √(0.0225·3.2) = 0.27 m): 3 σ ≈ 1.5 m.
+    assert!((r.distance_m - 3.52).abs() < 1.5, "{}", r.distance_m);
+    assert!(r.top_speed_mps <= 0.4 + 1e-12);
+}
+
+#[test]
+fn the_square_with_perfect_odometry_drives_exactly_four_sides() {
+    let mut w = workspace_1();
+    w.world.robot.odometry_error = Some(0.0);
+    let (r, _) = run_sampled(tree("trees/square.yaml"), w, 0);
+    assert_eq!((r.outcome, r.collisions), ("success", 0));
+    // 4 × (0.8 + 0.08) = 3.52 m; each side ends in the first cycle at or past 0.8 m, and a cycle
+    // without sensing lasts Δ + κ = 6 ms: at most 0.4 × 0.006 = 2.4 mm more per side. (Seed 0
+    // measures 3.529608: each side stops at 0.802398 m and brakes 0.080004 m.)
+    // The braking's last physics step overestimates by at most ½ (1 m/s² × 6 ms) × 6 ms = 18 µm.
+    let most = 3.52 + 4.0 * (0.0024 + 18e-6);
+    assert!(r.distance_m >= 3.52 - 1e-9 && r.distance_m < most, "{}", r.distance_m);
+    // The first side runs east along y = 1 and the second north along x ≈ 1.88, beside box A
+    // (x ≥ 2.5): the closest approach is 2.5 − 1.88 − 0.38 ≈ 0.24 m.
+    assert!((r.min_clearance_m - 0.24).abs() < 0.03, "{}", r.min_clearance_m);
+}
+
+#[test]
+fn a_run_is_fixed_by_its_seed() {
+    let (a, sa) = run_sampled(tree("trees/square.yaml"), workspace_1(), 0);
+    let (b, sb) = run_sampled(tree("trees/square.yaml"), workspace_1(), 0);
+    assert_eq!(numbers(&a), numbers(&b));
+    assert_eq!(sa, sb, "the same true path, tick by tick");
+    let (c, _) = run_sampled(tree("trees/square.yaml"), workspace_1(), 1);
+    assert_ne!(a.distance_m, c.distance_m, "another seed drifts differently");
+}
+
+/// Turn round at the start (1, 1), then drive 10 m west; `then` runs if the drive fails.
+fn west_drive(then: &str) -> Arc<Program> {
+    tree_from(&format!(
+        "trees:
+  main:
+    sequence:
+      - action: turn_by
+        with: {{ angle_deg: 180 }}
+      - fallback:
+          - action: drive_distance
+            with: {{ distance_m: 10.0, speed_mps: 0.5 }}
+{then}"
+    ))
+}
+
+#[test]
+fn driving_into_the_west_wall_fails_and_leaves_the_base_stopped() {
+    // The west wall is at x = 0, so the robot (radius 0.38) touches it after 0.62 m of the 10.
+    let mut notes = vec![];
+    let w = workspace_1();
+    let report = run(west_drive(""), w.world, w.profile, &opts(0), |m, _| {
+        notes.extend(m.trace().notes.iter().map(|(_, n)| n.clone()));
+    })
+    .unwrap();
+    assert_eq!(report.outcome, "failure");
+    assert!(report.collisions >= 1, "{report:?}");
+    assert!(notes.iter().any(|n| n == "busy: front bumper pressed"), "{notes:?}");
+    assert!((report.distance_m - 0.62).abs() < 0.05, "{report:?}");
+
+    // The same drive, but on failure the tree waits 1 s before it fails: the base, stopped by
+    // the contact and by the leaf, stays where it touched (true speed 0) for the whole second.
+    let then = "          - sequence:
+              - action: wait
+                with: { seconds: 1.0 }
+              - action: fail
+";
+    let (report, samples) = run_sampled(west_drive(then), workspace_1(), 0);
+    assert_eq!(report.outcome, "failure");
+    let first = samples.iter().position(|s| s.4 >= 1).expect("a contact");
+    let at_wall = samples[first];
+    // Stopped at most one physics step (0.5 m/s × 6 ms = 3 mm) short of touching.
+    assert!(at_wall.1 >= 0.38 - 1e-9 && at_wall.1 < 0.38 + 0.003 + 1e-9, "{at_wall:?}");
+    assert!((P2::new(at_wall.1, at_wall.2) - P2::new(0.38, 1.0)).norm() < 0.05, "{at_wall:?}");
+    let rest = &samples[first..];
+    assert!(rest.last().unwrap().0 - at_wall.0 >= 1.0 - 1e-9, "the wait ran");
+    for s in rest {
+        let moved = (P2::new(s.1, s.2) - P2::new(at_wall.1, at_wall.2)).norm();
+        assert!(moved < 1e-12 && (s.3 - at_wall.3).abs() < 1e-12, "moved after the contact: {s:?}");
+    }
+    assert_eq!(rest.last().unwrap().4, 1, "one contact: it did not push on into the wall");
+}
