@@ -158,3 +158,29 @@ fn driving_into_the_west_wall_fails_and_leaves_the_base_stopped() {
     }
     assert_eq!(rest.last().unwrap().4, 1, "one contact: it did not push on into the wall");
 }
+
+/// Sensing costs simulated time: a tree that senses at two ticks ends after exactly one full
+/// cycle, μ = 8·0.028 + 8·0.0032 + 0.006 = 0.2556 s (sparta profile, eq. 4.2), and the scan
+/// reaches the shared state with every sensor's reading.
+#[test]
+fn sensing_takes_one_cycle_of_simulated_time_and_keeps_the_scan() {
+    let program = tree_from(
+        "trees:\n  main:\n    sequence:\n      - action: sense\n      - wait: 0.0001\n      - action: sense\n",
+    );
+    let w = workspace_1();
+    let mut seen = (0, 0, 0u64, f64::NAN);
+    let report = run(program, w.world, w.profile, &opts(0), |m, _| {
+        if let Some(scan) = &m.shared().scan {
+            let nearest =
+                m.blackboard().get_by_name("nearest_range_m").and_then(|v| v.as_f64()).unwrap_or(f64::NAN);
+            seen = (scan.sonar.len(), scan.ir.len(), m.shared().scans_taken, nearest);
+        }
+    })
+    .expect("runs");
+    assert_eq!(report.outcome, "success");
+    assert_eq!((seen.0, seen.1, seen.2), (8, 8, 2));
+    // From (1, 1) facing east the nearest surface is a wall 1 m away (less the ring radius).
+    assert!(seen.3 > 0.3 && seen.3 < 3.4, "nearest {}", seen.3);
+    // Tick 1 senses (cycle costs 0.2556 s) and starts the wait; tick 2 ends the wait and senses.
+    assert!((report.sim_time_s - 0.2556).abs() < 1e-9, "{}", report.sim_time_s);
+}

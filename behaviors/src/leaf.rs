@@ -31,6 +31,8 @@ pub struct TickCtx<'a> {
     pub note: &'a mut Option<String>,
     /// The robot, when the tree runs on one (simulated or real); `None` in pure tree tests.
     pub robot: Option<&'a mut dyn sparta_drivers::Robot>,
+    /// Scans and maps the sensing and mapping leaves share.
+    pub shared: &'a mut crate::shared::Shared,
 }
 
 impl TickCtx<'_> {

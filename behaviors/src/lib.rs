@@ -9,6 +9,7 @@ pub mod blackboard;
 pub mod fusion;
 pub mod leaf;
 pub mod leaves;
+pub mod shared;
 pub mod status;
 
 pub use blackboard::{Blackboard, BlackboardLayout, Key, Value, ValueType};
@@ -16,4 +17,5 @@ pub use leaf::{
     Args, Input, KeySpec, Leaf, LeafFactory, LeafKind, LeafSpec, Literal, ParamDir, ParamSpec, Registry,
     TickCtx,
 };
+pub use shared::Shared;
 pub use status::Status;

@@ -110,6 +110,8 @@ pub struct Mission {
     ran_running: Vec<LeafId>,
     /// The note slot leaves write through `TickCtx::say`.
     note: Option<String>,
+    /// Scans and maps shared by the sensing and mapping leaves.
+    shared: sparta_behaviors::Shared,
     finished: Option<Status>,
 }
 
@@ -152,6 +154,7 @@ impl Mission {
             running: vec![],
             ran_running: vec![],
             note: None,
+            shared: Default::default(),
             finished: None,
         })
     }
@@ -169,6 +172,11 @@ impl Mission {
     /// The blackboard, for drivers that publish readings into it between ticks.
     pub fn blackboard_mut(&mut self) -> &mut Blackboard {
         &mut self.bb
+    }
+
+    /// Scans and maps the leaves built.
+    pub fn shared(&self) -> &sparta_behaviors::Shared {
+        &self.shared
     }
 
     /// The last tick's trace.
@@ -223,6 +231,7 @@ impl Mission {
                 resumed: false,
                 note: &mut self.note,
                 robot: reborrow(&mut robot),
+                shared: &mut self.shared,
             },
             trace: &mut self.trace,
             ran_running: &mut self.ran_running,

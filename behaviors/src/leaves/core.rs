@@ -277,7 +277,15 @@ mod tests {
 
     fn ctx<'a>(bb: &'a mut Blackboard, dt: f64, resumed: bool) -> TickCtx<'a> {
         // Tests do not read notes except where they build their own context.
-        TickCtx { bb, dt, now: 0.0, resumed, note: Box::leak(Box::new(None)), robot: None }
+        TickCtx {
+            bb,
+            dt,
+            now: 0.0,
+            resumed,
+            note: Box::leak(Box::new(None)),
+            robot: None,
+            shared: Box::leak(Box::default()),
+        }
     }
 
     fn build(name: &str, args: &Args) -> Box<dyn Leaf> {
@@ -338,7 +346,16 @@ mod tests {
         let mut bb = Blackboard::new(layout);
         let set = Args::new().with_output("key", a).with_input("value", Input::Key(b));
         let mut note = None;
-        let mut c = TickCtx { bb: &mut bb, dt: 0.0, now: 0.0, resumed: false, note: &mut note, robot: None };
+        let mut shared = crate::shared::Shared::default();
+        let mut c = TickCtx {
+            bb: &mut bb,
+            dt: 0.0,
+            now: 0.0,
+            resumed: false,
+            note: &mut note,
+            robot: None,
+            shared: &mut shared,
+        };
         assert_eq!(build("set", &set).tick(&mut c), Status::Failure);
         assert!(note.unwrap().contains("not set"));
     }

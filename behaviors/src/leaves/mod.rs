@@ -6,6 +6,7 @@
 
 pub mod core;
 pub mod motion;
+pub mod sensing;
 
 use crate::blackboard::ValueType;
 use crate::leaf::{KeySpec, Registry};
@@ -20,7 +21,7 @@ pub const PROVIDED_KEYS: &[KeySpec] = &[
 
 /// Register every core leaf into `registry`.
 pub fn register_core(registry: &mut Registry) {
-    for spec in core::specs().into_iter().chain(motion::specs()) {
+    for spec in core::specs().into_iter().chain(motion::specs()).chain(sensing::specs()) {
         registry.register(spec);
     }
     for key in PROVIDED_KEYS {

@@ -294,7 +294,9 @@ mod tests {
         let mut note = None;
         // Reborrow so the context's lifetime can be shorter than the robot's.
         let robot = robot.map(|r| r as &mut dyn Robot);
-        let mut ctx = TickCtx { bb: &mut bb, dt: 0.1, now: 0.0, resumed, note: &mut note, robot };
+        let mut shared = crate::shared::Shared::default();
+        let mut ctx =
+            TickCtx { bb: &mut bb, dt: 0.1, now: 0.0, resumed, note: &mut note, robot, shared: &mut shared };
         let status = leaf.tick(&mut ctx);
         (status, note)
     }
