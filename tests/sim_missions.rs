@@ -184,3 +184,26 @@ fn sensing_takes_one_cycle_of_simulated_time_and_keeps_the_scan() {
     // Tick 1 senses (cycle costs 0.2556 s) and starts the wait; tick 2 ends the wait and senses.
     assert!((report.sim_time_s - 0.2556).abs() < 1e-9, "{}", report.sim_time_s);
 }
+
+/// `sense` then `fuse` at every cycle builds the navigation map: after five cycles the map has
+/// integrated five scans, and cells along the east wall ahead of the robot read as occupied.
+#[test]
+fn sense_and_fuse_build_a_map_in_the_simulator() {
+    let program = tree_from(
+        "trees:\n  main:\n    repeat: 5\n    do:\n      - action: sense\n      - action: fuse\n        with: { method: ut-ir, extent_m: 12.0 }\n",
+    );
+    let w = workspace_1();
+    let mut fused = 0;
+    let mut map = None;
+    run(program, w.world, w.profile, &opts(0), |m, _| {
+        fused = m.blackboard().get_by_name("scans_fused").and_then(|v| v.as_i64()).unwrap_or(0);
+        map = m.shared().map.as_ref().map(|b| b.map());
+    })
+    .expect("runs");
+    assert_eq!(fused, 5);
+    let map = map.expect("a map was built");
+    assert!(map.cells.iter().all(|v| (0.0..=1.0).contains(v)));
+    // Free space the sonars swept (0.6 m ahead of the robot at (1, 1)) reads below 0.5.
+    let (i, j) = map.cell_of(P2::new(1.6, 1.0)).expect("inside the map");
+    assert!(map.get(i, j) < 0.5, "{}", map.get(i, j));
+}

@@ -5,6 +5,9 @@
 //! ([`leaf::LeafSpec`]: parameters, units, defaults, blackboard keys) so that the engine can
 //! check a tree before a robot moves and generate the leaf reference from the declarations.
 
+// `!(x > 0.0)` is how the models say "not a positive number, NaN included".
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod blackboard;
 pub mod fusion;
 pub mod leaf;

@@ -196,3 +196,11 @@ pub fn sim_realtime_factor(distance_m: f64) -> (f64, f64, u64, u32) {
     let wall_s = wall.elapsed().as_secs_f64();
     (sim.time() / wall_s.max(1e-9), sim.time(), sim.stats().cycles, sim.stats().collisions)
 }
+
+/// Median microseconds to fuse one scan (8 sonars + 8 IR) into a 10 × 8 m, 0.05 m grid with
+/// `method`, on the workload of `cargo bench -p sparta-behaviors --bench fusion`.
+pub fn fusion_us_per_scan(method: sparta_behaviors::fusion::Method, samples: usize) -> f64 {
+    let (grid, scan, models) = sparta_behaviors::fusion::bench_scan();
+    let mut builder = sparta_behaviors::fusion::MapBuilder::new(method, grid, models);
+    median_ns(samples.max(3), 20, || builder.integrate(&scan)) / 1000.0
+}

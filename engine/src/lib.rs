@@ -9,6 +9,7 @@ pub mod diag;
 pub mod dot;
 pub mod expr;
 mod internal;
+pub mod map_eval;
 pub mod plot;
 pub mod profile_file;
 pub mod runtime;

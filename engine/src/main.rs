@@ -81,6 +81,31 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Scan a world from given poses, build maps, and score them: SSD surface, match index over a
+    /// sweep of thresholds, best threshold (§3.4), ROC AUC, Brier, held-out threshold.
+    MapEval {
+        /// The world to scan.
+        #[arg(long)]
+        world: PathBuf,
+        /// A view: X,Y,HEADING_DEG (repeat for more views).
+        #[arg(long = "at", required = true, value_name = "X,Y,HEADING_DEG")]
+        at: Vec<String>,
+        /// Map building method: ut-ir (Table 3.1), sonar (eq. 3.1 only), elfes, bayes, himm, or all.
+        #[arg(long, default_value = "ut-ir")]
+        method: String,
+        /// Turntable positions per view, spread over one sonar spacing.
+        #[arg(long, default_value_t = 8)]
+        pan_steps: usize,
+        /// Seed for sensor noise.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Draw the averaged match-index curves (fig. 3.8) and an SSD surface (fig. 3.7) into a PNG.
+        #[arg(long)]
+        plot: Option<PathBuf>,
+        /// Print one JSON object on stdout.
+        #[arg(long)]
+        json: bool,
+    },
     /// Inspect compiled trees.
     Tree {
         #[command(subcommand)]
@@ -160,6 +185,9 @@ fn main() -> ExitCode {
             run(&tree, seed, dt, max_time, realtime, trace, json)
         }
         Command::Test { files, json } => test(&files, json),
+        Command::MapEval { world, at, method, pan_steps, seed, plot, json } => {
+            map_eval(&world, &at, &method, pan_steps, seed, plot.as_deref(), json)
+        }
         Command::Tree { command: TreeCommand::Dot { tree } } => match load(&tree) {
             Ok(p) => {
                 out_raw!("{}", dot::to_dot(&p));
@@ -183,6 +211,7 @@ fn main() -> ExitCode {
         Command::Bench { samples, json } => {
             let r = bench::run(samples.max(3));
             let sim = bench::sim_realtime_factor(20.0);
+            let fusion = bench::fusion_us_per_scan(sparta_behaviors::fusion::Method::UtIr, samples.max(3));
             if json {
                 out!(
                     "{}",
@@ -191,6 +220,7 @@ fn main() -> ExitCode {
                         "bonsai_tick_ns_per_node": r.bonsai_tick_ns_per_node,
                         "dyn_leaf_tick_ns_per_node": r.dyn_leaf_tick_ns_per_node,
                     "sim_realtime_factor": sim.0,
+                    "fusion_us_per_scan": fusion,
                     "sim_bench_sim_time_s": sim.1,
                     "sim_bench_cycles": sim.2,
                     "sim_bench_contacts": sim.3,
@@ -213,6 +243,7 @@ fn main() -> ExitCode {
                     "dyn_leaf_tick_ns_per_node {:7.2}  (engine, conditions called through dyn Leaf)",
                     r.dyn_leaf_tick_ns_per_node
                 );
+                out!("fusion_us_per_scan      {:9.1}  (8 sonar + 8 IR into a 10 × 8 m grid, ut-ir)", fusion);
                 out!(
                     "sim_realtime_factor     {:9.1}  (20 m drive, all 8 sonars + 8 IR every cycle: {:.1} s simulated, {} cycles, {} contacts)",
                     sim.0,
@@ -307,6 +338,95 @@ fn print_tick(program: &tree::Program, t: &sparta_engine::runtime::Trace, trace:
             err!("           halted {}", program.leaf_node(*id).path);
         }
     }
+}
+
+fn parse_view(text: &str) -> Result<(f64, f64, f64), String> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    let nums: Vec<f64> =
+        parts.iter().filter_map(|p| p.parse::<f64>().ok()).filter(|x| x.is_finite()).collect();
+    match (parts.len(), nums.as_slice()) {
+        (3, &[x, y, h]) => Ok((x, y, h.to_radians())),
+        _ => Err(format!("--at `{text}`: expected X,Y,HEADING_DEG (three numbers)")),
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn map_eval(
+    world_path: &std::path::Path,
+    at: &[String],
+    method: &str,
+    pan_steps: usize,
+    seed: u64,
+    plot: Option<&std::path::Path>,
+    json: bool,
+) -> ExitCode {
+    use sparta_behaviors::fusion::Method;
+    let methods: Vec<Method> = match method {
+        "all" => vec![Method::Sonar, Method::UtIr, Method::Elfes, Method::Bayes, Method::Himm],
+        m => match Method::parse(m) {
+            Some(m) => vec![m],
+            None => {
+                err!("error: unknown method `{m}` (expected ut-ir, sonar, elfes, bayes, himm or all)");
+                return ExitCode::from(BAD_INPUT);
+            }
+        },
+    };
+    if pan_steps == 0 || pan_steps > 360 {
+        err!("error: --pan-steps must be 1 to 360");
+        return ExitCode::from(BAD_INPUT);
+    }
+    let loaded = match sparta_engine::world_file::load_world(world_path) {
+        Ok(w) => w,
+        Err(ds) => {
+            report(&ds);
+            return ExitCode::from(BAD_INPUT);
+        }
+    };
+    let mut views = vec![];
+    for text in at {
+        match parse_view(text) {
+            Ok(v) => match sparta_engine::map_eval::bad_view(&loaded.world, &loaded.profile, v) {
+                None => views.push(v),
+                Some(why) => {
+                    err!("error: --at `{text}`: {why}");
+                    return ExitCode::from(BAD_INPUT);
+                }
+            },
+            Err(e) => {
+                err!("error: {e}");
+                return ExitCode::from(BAD_INPUT);
+            }
+        }
+    }
+    let opts = sparta_engine::map_eval::EvalOptions { methods, views, pan_steps, seed, resolution: 0.05 };
+    let eval = sparta_engine::map_eval::evaluate(&loaded.world, &loaded.profile, &opts);
+    if let Some(p) = plot
+        && let Err(e) = sparta_engine::map_eval::plot(p, &eval, &loaded.world.name)
+    {
+        err!("error: {e}");
+        return ExitCode::from(1);
+    }
+    if json {
+        let value = match eval.results.as_slice() {
+            [one] => serde_json::to_value(one).unwrap_or_default(),
+            many => serde_json::json!({ "methods": many }),
+        };
+        out!("{value}");
+    } else {
+        err!("{:<7} {:>6} {:>7} {:>7} {:>7} {:>9}", "method", "δ*", "I(δ*)", "AUC", "Brier", "held-out");
+        for r in &eval.results {
+            err!(
+                "{:<7} {:>6.2} {:>7.4} {:>7} {:>7.4} {:>9}",
+                r.method,
+                r.best_threshold,
+                r.match_index,
+                r.roc_auc.map_or("-".into(), |a| format!("{a:.4}")),
+                r.brier,
+                r.held_out.as_ref().map_or("-".into(), |h| format!("{:.4}", h.held_out_index))
+            );
+        }
+    }
+    ExitCode::SUCCESS
 }
 
 #[allow(clippy::too_many_arguments)]

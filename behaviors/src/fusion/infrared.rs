@@ -99,7 +99,8 @@ mod tests {
     fn ir_map_marks_each_envelope_and_clear_wins_an_overlap() {
         let m = models();
         let grid = Grid::new(P2::new(-1.0, -1.0), 0.05, 40, 40, 0.5);
-        let scan = Scan { sonar: vec![], ir: vec![detector(0.0, true), detector(4.0, false), detector(90.0, true)] };
+        let scan =
+            Scan { sonar: vec![], ir: vec![detector(0.0, true), detector(4.0, false), detector(90.0, true)] };
         let map = ir_map(&grid, &scan, &m);
         let at = |p: P2| {
             let (i, j) = map.cell_of(p).unwrap();

@@ -72,6 +72,22 @@ pub fn mask_3x3(src: &Grid) -> Grid {
     out
 }
 
+/// `MEAN_OF_HALVES[count][n] = n / (2·count)`: the mean of `count` cells whose values sum to
+/// n/2, for the mask over values in {0, 0.5, 1} (division is the mask's costliest step).
+static MEAN_OF_HALVES: [[f64; 19]; 10] = {
+    let mut t = [[0.0; 19]; 10];
+    let mut count = 1;
+    while count < 10 {
+        let mut n = 0;
+        while n < 19 {
+            t[count][n] = n as f64 / (2 * count) as f64;
+            n += 1;
+        }
+        count += 1;
+    }
+    t
+};
+
 /// The per-scan UT-IR integrator: Table 3.1 then the 3×3 mask, with its buffers kept between
 /// scans so that a scan touches only the cells within reach of its readings.
 ///
@@ -84,6 +100,8 @@ pub struct UtIr {
     out_footprint: Footprint,
     beams: Vec<SonarBeam>,
     envelopes: Vec<IrEnvelope>,
+    /// Scratch for the separable mask: one row of column sums.
+    column_sums: Vec<f64>,
 }
 
 impl UtIr {
@@ -96,6 +114,7 @@ impl UtIr {
             out_footprint: Footprint::new(like.height),
             beams: Vec::new(),
             envelopes: Vec::new(),
+            column_sums: vec![0.0; like.width],
         }
     }
 
@@ -137,9 +156,27 @@ impl UtIr {
         }
 
         self.raw_footprint.dilate_into(&mut self.out_footprint, width);
+        self.column_sums.resize(width, 0.0);
         for (j, cols) in self.out_footprint.rows() {
+            // The mask is separable: sums down the (up to) three rows, then across three
+            // columns. Raw values are multiples of 0.5, so every partial sum is exact and the
+            // result is bit for bit that of `mask_3x3_at`.
+            let (k0, k1) = (j.saturating_sub(1), (j + 2).min(height));
+            let (c0, c1) = (cols.start.saturating_sub(1), (cols.end + 1).min(width));
+            let sums = &mut self.column_sums[c0..c1];
+            sums.copy_from_slice(&self.raw.cells[k0 * width + c0..k0 * width + c1]);
+            for k in k0 + 1..k1 {
+                for (s, v) in sums.iter_mut().zip(&self.raw.cells[k * width + c0..k * width + c1]) {
+                    *s += v;
+                }
+            }
+            let rows = k1 - k0;
+            let out = &mut self.out.cells[j * width..j * width + width];
             for i in cols {
-                self.out.cells[j * width + i] = mask_3x3_at(&self.raw.cells, width, height, i, j);
+                let (l0, l1) = (i.saturating_sub(1), (i + 2).min(width));
+                let sum: f64 = self.column_sums[l0..l1].iter().sum();
+                // sum = n/2 for an integer n ≤ 18, and n / (2·count) rounds exactly as sum / count.
+                out[i] = MEAN_OF_HALVES[rows * (l1 - l0)][(2.0 * sum) as usize];
             }
         }
         for (j, cols) in self.raw_footprint.rows() {
@@ -232,7 +269,8 @@ mod tests {
         let g = tiny();
         let scan = Scan { sonar: vec![sonar(0.6)], ir: vec![] };
         let r = raw(&g, &scan);
-        let block: Vec<f64> = (4..7).flat_map(|j| (11..14).map(move |i| (i, j))).map(|(i, j)| r.get(i, j)).collect();
+        let block: Vec<f64> =
+            (4..7).flat_map(|j| (11..14).map(move |i| (i, j))).map(|(i, j)| r.get(i, j)).collect();
         assert_eq!(block, vec![1.0, 1.0, 0.5, 1.0, 1.0, 0.5, 1.0, 1.0, 0.5]);
         let smoothed = ut_ir_map(&g, &scan, &models());
         assert!((smoothed.get(12, 5) - 7.5 / 9.0).abs() < 1e-12);

@@ -67,6 +67,8 @@ pub struct Sector {
     /// Inward normals of the two straight edges, for the row chords; `None` when the sector is
     /// not convex (half-angle ≥ 90°), where the chord of the disc alone is used.
     edge_normals: Option<(V2, V2)>,
+    /// The sector's extent in y relative to the apex, so only its rows are looked at.
+    dy_range: (f64, f64),
 }
 
 impl Sector {
@@ -79,6 +81,22 @@ impl Sector {
             let (left, right) = (heading + half, heading - half);
             (V2::new(left.sin(), -left.cos()), V2::new(-right.sin(), right.cos()))
         });
+        // y extent: the apex, both ends of the arc, and the arc's top or bottom if it is inside.
+        let (mut lo, mut hi) = (0.0_f64, 0.0_f64);
+        for a in [heading - half, heading + half] {
+            lo = lo.min(reach * a.sin());
+            hi = hi.max(reach * a.sin());
+        }
+        let within = |a: f64| {
+            let off = (a - heading).rem_euclid(std::f64::consts::TAU);
+            off <= half || off >= std::f64::consts::TAU - half
+        };
+        if within(std::f64::consts::FRAC_PI_2) {
+            hi = reach;
+        }
+        if within(-std::f64::consts::FRAC_PI_2) {
+            lo = -reach;
+        }
         Self {
             apex,
             axis: V2::new(heading.cos(), heading.sin()),
@@ -87,6 +105,7 @@ impl Sector {
             cos_half: half.cos(),
             cos_half_sq: half.cos() * half.cos(),
             edge_normals,
+            dy_range: (lo, hi),
         }
     }
 
@@ -122,6 +141,11 @@ impl Sector {
         let (_, rows) = grid.window(s.apex, s.reach);
         let (origin, res, width) = (grid.origin, grid.resolution, grid.width);
         let margin = 0.5 * res;
+        // Rows whose centre line lies within the sector's y extent (widened by the margin).
+        let row_of = |dy: f64| (s.apex.y + dy - origin.y) / res - 0.5;
+        let first_row = row_of(s.dy_range.0 - margin).ceil().max(0.0) as usize;
+        let end_row = (row_of(s.dy_range.1 + margin).floor() + 1.0).max(0.0) as usize;
+        let rows = rows.start.max(first_row)..rows.end.min(end_row).max(rows.start.max(first_row));
         rows.filter_map(move |j| {
             let dy = origin.y + (j as f64 + 0.5) * res - s.apex.y;
             let h2 = s.reach_sq - dy * dy;
@@ -319,8 +343,10 @@ impl Footprint {
 /// (0.5 · e^−40 is below half an ulp of 0.5).
 const PROFILE_TAIL_LAMBDAS: f64 = 40.0;
 
-/// The per-scan "sonar" map (`method sonar`, eq. 3.1 alone) into `out`, a grid at 0.5 outside
-/// `footprint` on entry; `footprint` is cleared and then holds the cells written.
+/// The per-scan "sonar" map (`method sonar`, eq. 3.1 alone) into `out`, reusing the buffers of
+/// the previous call: `out` must be 0.5 outside `footprint` on entry (as a fresh grid with an
+/// empty footprint, or as the previous call left them); the old footprint is reset to 0.5 and
+/// `footprint` then holds the cells this scan may have written.
 ///
 /// Every cell inside a fired beam gets the profile of eq. 3.1 at the point of its radial extent
 /// (centre distance ± half a cell) nearest the reading: the profile's peak is λ wide, narrower
@@ -329,6 +355,9 @@ const PROFILE_TAIL_LAMBDAS: f64 = 40.0;
 /// beam (the whole beam is ZONE0). Cells in several beams take [`combine_readings`]; cells in
 /// none stay 0.5.
 pub fn sonar_map_into(out: &mut Grid, footprint: &mut Footprint, scan: &Scan, models: &SensorModels) {
+    for (j, cols) in footprint.rows() {
+        out.cells[j * out.width..][cols].fill(0.5);
+    }
     footprint.clear();
     let res = out.resolution;
     let half_cell = 0.5 * res;
@@ -411,7 +440,8 @@ pub(crate) mod tests {
     #[test]
     fn profile_is_continuous_at_the_reading_from_both_sides() {
         let r = 1.2;
-        let (below, above) = (radial_profile(r - 1e-9, r, R_UT, LAMBDA), radial_profile(r + 1e-9, r, R_UT, LAMBDA));
+        let (below, above) =
+            (radial_profile(r - 1e-9, r, R_UT, LAMBDA), radial_profile(r + 1e-9, r, R_UT, LAMBDA));
         assert!((below - 1.0).abs() < 1e-6 && (above - 1.0).abs() < 1e-6, "{below} {above}");
     }
 
@@ -543,8 +573,12 @@ pub(crate) mod tests {
             let (i, j) = map.cell_of(P2::new(x, y)).unwrap();
             map.get(i, j)
         };
-        // The cell centred at x = 2.025 spans the reading: f(r) = 1.
-        assert_eq!(at(2.01, 0.01), 1.0);
+        // The cell centred at (1.975, 0.025), 1.9752 m away, spans the reading: f(r) = 1. Its
+        // neighbour at (2.025, 0.025) spans [2.0002, 2.0502]: the far branch just past the peak.
+        assert_eq!(at(1.99, 0.01), 1.0);
+        let next = radial_profile(2.025_f64.hypot(0.025) - 0.025, 2.0, 3.4, 0.01);
+        assert!(next > 0.99 && next < 1.0);
+        assert!((at(2.01, 0.01) - next).abs() < 1e-12, "{}", at(2.01, 0.01));
         assert!(at(1.0, 0.01) < 1e-12);
         assert!(at(2.2, 0.01) >= 0.5 && at(2.2, 0.01) < 0.5 + 1e-6);
         assert_eq!(at(1.0, 0.9), 0.5);

@@ -10,47 +10,146 @@ use crate::status::Status;
 
 /// The specs of the sensing leaves.
 pub fn specs() -> Vec<LeafSpec> {
-    vec![LeafSpec {
-        name: "sense",
-        kind: LeafKind::Action,
-        doc: "Fires the sonars in `sonar_mask` and the infrared detectors in `ir_mask` (bit i = \
+    vec![
+        LeafSpec {
+            name: "fuse",
+            kind: LeafKind::Action,
+            doc: "Integrates the latest scan from `sense` into the navigation map with `method` \
+                  (`ut-ir` = Table 3.1, `sonar`, `elfes`, `bayes`, `himm`). The map, `extent_m` \
+                  on a side around where the robot was at the first fuse, accumulates scans so \
+                  that cells a moving obstacle has left clear again. Succeeds; fails without a \
+                  scan or with an unknown method.",
+            params: &const {
+                [
+                    ParamSpec {
+                        name: "method",
+                        dir: ParamDir::In,
+                        ty: ValueType::Text,
+                        unit: "",
+                        default: Some(Literal::Text("ut-ir")),
+                        doc: "map building method",
+                    },
+                    ParamSpec {
+                        name: "resolution_m",
+                        dir: ParamDir::In,
+                        ty: ValueType::Float,
+                        unit: "m",
+                        default: Some(Literal::Float(0.05)),
+                        doc: "cell side",
+                    },
+                    ParamSpec {
+                        name: "extent_m",
+                        dir: ParamDir::In,
+                        ty: ValueType::Float,
+                        unit: "m",
+                        default: Some(Literal::Float(30.0)),
+                        doc: "side of the square map",
+                    },
+                ]
+            },
+            reads: &[],
+            writes: &[KeySpec {
+                name: "scans_fused",
+                ty: ValueType::Int,
+                doc: "scans integrated into the map",
+            }],
+            factory: |args: &Args| {
+                let method = match args.literal("method")? {
+                    Value::Text(m) => crate::fusion::Method::parse(&m)
+                        .ok_or_else(|| format!("unknown method `{m}` (ut-ir, sonar, elfes, bayes, himm)"))?,
+                    _ => return Err("`method` must be text".into()),
+                };
+                Ok(Box::new(Fuse {
+                    method,
+                    resolution: args.input("resolution_m")?,
+                    extent: args.input("extent_m")?,
+                    fused: args.fixed_key("scans_fused")?,
+                }))
+            },
+        },
+        LeafSpec {
+            name: "sense",
+            kind: LeafKind::Action,
+            doc: "Fires the sonars in `sonar_mask` and the infrared detectors in `ir_mask` (bit i = \
               sensor i) — one Sensing step of the SID cycle, whose cost the cycle then carries — \
               and keeps the scan for `fuse`. Writes the nearest sonar range. Succeeds; fails if a \
               device fails.",
-        params: &const {
-            [
-                ParamSpec {
-                    name: "sonar_mask",
-                    dir: ParamDir::In,
-                    ty: ValueType::Int,
-                    unit: "",
-                    default: Some(Literal::Int(0xFF)),
-                    doc: "sonars to fire (the sensor configuration Φ)",
-                },
-                ParamSpec {
-                    name: "ir_mask",
-                    dir: ParamDir::In,
-                    ty: ValueType::Int,
-                    unit: "",
-                    default: Some(Literal::Int(0xFF)),
-                    doc: "infrared detectors to fire",
-                },
-            ]
+            params: &const {
+                [
+                    ParamSpec {
+                        name: "sonar_mask",
+                        dir: ParamDir::In,
+                        ty: ValueType::Int,
+                        unit: "",
+                        default: Some(Literal::Int(0xFF)),
+                        doc: "sonars to fire (the sensor configuration Φ)",
+                    },
+                    ParamSpec {
+                        name: "ir_mask",
+                        dir: ParamDir::In,
+                        ty: ValueType::Int,
+                        unit: "",
+                        default: Some(Literal::Int(0xFF)),
+                        doc: "infrared detectors to fire",
+                    },
+                ]
+            },
+            reads: &[],
+            writes: &[KeySpec {
+                name: "nearest_range_m",
+                ty: ValueType::Float,
+                doc: "nearest sonar echo of the last scan (the sonar range limit when none)",
+            }],
+            factory: |args: &Args| {
+                Ok(Box::new(Sense {
+                    sonar_mask: args.input("sonar_mask")?,
+                    ir_mask: args.input("ir_mask")?,
+                    nearest: args.fixed_key("nearest_range_m")?,
+                }))
+            },
         },
-        reads: &[],
-        writes: &[KeySpec {
-            name: "nearest_range_m",
-            ty: ValueType::Float,
-            doc: "nearest sonar echo of the last scan (the sonar range limit when none)",
-        }],
-        factory: |args: &Args| {
-            Ok(Box::new(Sense {
-                sonar_mask: args.input("sonar_mask")?,
-                ir_mask: args.input("ir_mask")?,
-                nearest: args.fixed_key("nearest_range_m")?,
-            }))
-        },
-    }]
+    ]
+}
+
+struct Fuse {
+    method: crate::fusion::Method,
+    resolution: Input,
+    extent: Input,
+    fused: crate::blackboard::Key,
+}
+
+impl Leaf for Fuse {
+    fn tick(&mut self, ctx: &mut TickCtx<'_>) -> Status {
+        let Some(scan) = ctx.shared.scan.as_ref() else {
+            ctx.say("no scan to fuse: run `sense` first");
+            return Status::Failure;
+        };
+        if ctx.shared.map.is_none() {
+            let (Some(res), Some(extent)) = (self.resolution.f64(ctx.bb), self.extent.f64(ctx.bb)) else {
+                ctx.say("`resolution_m` and `extent_m` must be numbers");
+                return Status::Failure;
+            };
+            if !(res > 0.0 && extent > res && extent / res <= 4000.0) {
+                ctx.say("the map needs 0 < resolution_m < extent_m and at most 4000 cells a side");
+                return Status::Failure;
+            }
+            // Centre the map where the sensors are now.
+            let n = scan.sonar.len().max(1) as f64;
+            let c =
+                scan.sonar.iter().fold(sparta_drivers::geometry::V2::zeros(), |a, r| a + r.origin.coords) / n;
+            let half = sparta_drivers::geometry::V2::new(extent / 2.0, extent / 2.0);
+            let blank = crate::fusion::Grid::covering((c - half).into(), (c + half).into(), res, 0.5);
+            let Some(robot) = ctx.robot() else { return Status::Failure };
+            let models = crate::fusion::SensorModels::from_profile(robot.profile(), res);
+            ctx.shared.map = Some(crate::fusion::MapBuilder::new(self.method, blank, models));
+        }
+        if let (Some(map), Some(scan)) = (ctx.shared.map.as_mut(), ctx.shared.scan.as_ref()) {
+            map.integrate(scan);
+        }
+        ctx.shared.scans_fused += 1;
+        ctx.bb.set(self.fused, Value::Int(ctx.shared.scans_fused as i64));
+        Status::Success
+    }
 }
 
 struct Sense {
