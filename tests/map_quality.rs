@@ -29,6 +29,8 @@ fn every_method_scores_in_range_on_every_world_and_ut_ir_is_compared_with_sonar(
             .unwrap_or_else(|_| panic!("{} loads", path.display()));
         let views = spread_views(&loaded.world, &loaded.profile, 4);
         assert_eq!(views.len(), 4, "{}: 4 free views", path.display());
+        let shown: Vec<String> =
+            views.iter().map(|v| format!("{:.1},{:.1},{:.0}", v.0, v.1, v.2.to_degrees())).collect();
         let opts = EvalOptions { methods: METHODS.to_vec(), views, pan_steps: 8, seed: 0, resolution: 0.05 };
         let eval = evaluate(&loaded.world, &loaded.profile, &opts);
         for r in &eval.results {
@@ -56,6 +58,8 @@ fn every_method_scores_in_range_on_every_world_and_ut_ir_is_compared_with_sonar(
             row.join("  "),
             get("ut-ir") - get("sonar")
         );
+        let per_view = |m: &str| eval.results.iter().find(|r| r.method == m).map(|r| r.per_view.clone()).unwrap_or_default();
+        println!("{:<16} views --at {}; per view ut-ir {:.4?} sonar {:.4?}", "", shown.join(" --at "), per_view("ut-ir"), per_view("sonar"));
         table.push((loaded.world.name.clone(), get("ut-ir"), get("sonar")));
     }
     assert!(table.len() >= 3);

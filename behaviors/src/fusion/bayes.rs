@@ -28,7 +28,14 @@ pub struct LogOddsMap {
     limit: f64,
     floor: f64,
     max_evidence: f64,
+    /// `lattice[k]` is the evidence of p = k / [`LATTICE`]: per-scan maps smoothed by a 3×3 mask
+    /// of values in {0, ½, 1} take only such values, and a lookup is far cheaper than `ln`.
+    lattice: [f64; LATTICE + 1],
 }
+
+/// Denominator of the evidence lattice: 72 = lcm(8, 12, 18) covers the means of 4, 6 and 9 cells
+/// of half-units.
+const LATTICE: usize = 72;
 
 impl LogOddsMap {
     /// An all-unknown map shaped like `like`, with the default clamps.
@@ -40,11 +47,28 @@ impl LogOddsMap {
     /// clamped to [`floor`, 1 − `floor`] (0 < floor < 0.5).
     pub fn with_limits(like: &Grid, limit: f64, floor: f64) -> Self {
         let floor = floor.clamp(f64::MIN_POSITIVE, 0.5);
-        Self {
+        let mut map = Self {
             log_odds: like.like(0.0),
             limit: limit.abs(),
             floor,
             max_evidence: ((1.0 - floor) / floor).ln(),
+            lattice: [0.0; LATTICE + 1],
+        };
+        for k in 0..=LATTICE {
+            map.lattice[k] = map.evidence(k as f64 / LATTICE as f64);
+        }
+        map
+    }
+
+    /// One source's evidence for occupancy, `l(p)` with p clamped to [floor, 1 − floor].
+    #[inline]
+    fn evidence(&self, p: f64) -> f64 {
+        if p <= self.floor {
+            -self.max_evidence
+        } else if p >= 1.0 - self.floor {
+            self.max_evidence
+        } else {
+            (p / (1.0 - p)).ln()
         }
     }
 
@@ -55,13 +79,15 @@ impl LogOddsMap {
         if p == 0.5 || p.is_nan() {
             return;
         }
-        // The clamped branches skip the logarithm for the many cells at 0 or 1.
+        // Most cells of a per-scan map are 0 or 1: the clamps first, then the lattice, then `ln`.
         let evidence = if p <= self.floor {
             -self.max_evidence
         } else if p >= 1.0 - self.floor {
             self.max_evidence
         } else {
-            (p / (1.0 - p)).ln()
+            let on_lattice = p * LATTICE as f64;
+            let n = on_lattice as usize;
+            if n <= LATTICE && n as f64 == on_lattice { self.lattice[n] } else { self.evidence(p) }
         };
         let l = &mut self.log_odds.cells[k];
         *l = (*l + evidence).clamp(-self.limit, self.limit);
@@ -184,6 +210,19 @@ mod tests {
         }
         assert_eq!(m.log_odds().cells[0], -DEFAULT_LOG_ODDS_LIMIT);
         assert!((prob(&m) - 1.0 / (1.0 + 4f64.exp())).abs() < 1e-15);
+    }
+
+    #[test]
+    fn lattice_evidence_equals_the_logarithm() {
+        let m = LogOddsMap::new(&one_cell(0.5));
+        for count in [4.0, 6.0, 9.0] {
+            for n in 0..=(2.0 * count) as usize {
+                let p = n as f64 / (2.0 * count);
+                let mut a = m.clone();
+                a.update_cell(0, p);
+                assert!((a.log_odds().cells[0] - m.evidence(p)).abs() < 1e-15, "p = {p}");
+            }
+        }
     }
 
     #[test]

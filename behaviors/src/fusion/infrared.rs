@@ -5,7 +5,7 @@ use sparta_drivers::geometry::P2;
 
 use super::grid::Grid;
 use super::scan::{IrReading, Scan, SensorModels};
-use super::sonar::{Footprint, Sector, combine_readings};
+use super::sonar::{Sector, combine_readings};
 
 /// One infrared reading with its envelope precomputed.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -52,11 +52,9 @@ pub fn ir_value(reading: &IrReading, p: P2, models: &SensorModels) -> f64 {
 /// says the whole envelope is free, O_j = 1 only that something lies somewhere along it.
 pub fn ir_map(like: &Grid, scan: &Scan, models: &SensorModels) -> Grid {
     let mut out = like.like(0.5);
-    let mut footprint = Footprint::new(like.height);
     for reading in &scan.ir {
         let e = IrEnvelope::new(reading, models);
         for (j, cols) in e.sector.spans(&out) {
-            footprint.add(j, cols.clone());
             for i in cols {
                 if e.covers(out.center(i, j)) {
                     let k = out.index(i, j);

@@ -9,7 +9,7 @@ use sparta_drivers::geometry::P2;
 use super::grid::Grid;
 use super::infrared::IrEnvelope;
 use super::scan::{Scan, SensorModels};
-use super::sonar::{Footprint, SonarBeam, Zone, combine_readings};
+use super::sonar::{ColumnMap, Footprint, SonarBeam, Zone, combine_readings};
 
 /// Table 3.1's value for a cell in ZONE1 of a sonar: O_j of the infrared detectors whose
 /// envelope (within R_ir) contains `p`, or 1 ("sonar says occupied") when none does. When
@@ -72,8 +72,17 @@ pub fn mask_3x3(src: &Grid) -> Grid {
     out
 }
 
-/// `MEAN_OF_HALVES[count][n] = n / (2·count)`: the mean of `count` cells whose values sum to
-/// n/2, for the mask over values in {0, 0.5, 1} (division is the mask's costliest step).
+/// How far inside ZONE0 (metres, perpendicular to its boundary) a cell centre must lie to be
+/// filled without a test: far above rounding (≈ 1e-15 m), far below a cell.
+const INTERIOR_MARGIN_M: f64 = 1e-6;
+
+/// Table 3.1's three values in half-units, the integrator's raw encoding: f = value / 2.
+const EMPTY: u8 = 0;
+const UNKNOWN: u8 = 1;
+const OCCUPIED: u8 = 2;
+
+/// `MEAN_OF_HALVES[count][n] = n / (2·count)`: the mean of `count` raw cells whose half-units
+/// sum to n. Exactly what [`mask_3x3_at`] computes (both round the same real number once).
 static MEAN_OF_HALVES: [[f64; 19]; 10] = {
     let mut t = [[0.0; 19]; 10];
     let mut count = 1;
@@ -91,35 +100,38 @@ static MEAN_OF_HALVES: [[f64; 19]; 10] = {
 /// The per-scan UT-IR integrator: Table 3.1 then the 3×3 mask, with its buffers kept between
 /// scans so that a scan touches only the cells within reach of its readings.
 ///
-/// Invariants between calls: `raw` is 0.5 everywhere; `out` is 0.5 outside `out_footprint`.
+/// Table 3.1's values are 0, 0.5 and 1, so the unmasked map is kept in half-units (one byte a
+/// cell), where [`combine_readings`] reads: empty wins, else occupied, else unknown.
+/// Invariants between calls: every raw cell is unknown; `out` is 0.5 outside `out_footprint`.
 #[derive(Debug, Clone)]
 pub struct UtIr {
-    raw: Grid,
+    raw: Vec<u8>,
     raw_footprint: Footprint,
     out: Grid,
     out_footprint: Footprint,
     beams: Vec<SonarBeam>,
     envelopes: Vec<IrEnvelope>,
-    /// Scratch for the separable mask: one row of column sums.
-    column_sums: Vec<f64>,
+    /// Scratch for the separable mask: one row of column sums (half-units).
+    column_sums: Vec<u8>,
 }
 
 impl UtIr {
     /// An integrator for maps shaped like `like`.
     pub fn new(like: &Grid) -> Self {
         Self {
-            raw: like.like(0.5),
+            raw: vec![UNKNOWN; like.cells.len()],
             raw_footprint: Footprint::new(like.height),
             out: like.like(0.5),
             out_footprint: Footprint::new(like.height),
             beams: Vec::new(),
             envelopes: Vec::new(),
-            column_sums: vec![0.0; like.width],
+            column_sums: vec![0; like.width],
         }
     }
 
     /// Table 3.1 for every cell, then the 3×3 mask (fig. 3.6(d)): returns the per-scan map
-    /// (0.5 where the scan says nothing) and the cells of it that may differ from 0.5.
+    /// (0.5 where the scan says nothing) and the cells of it that may differ from 0.5. Equal,
+    /// bit for bit, to [`table_3_1_value`] at every cell centre followed by [`mask_3x3`].
     ///
     /// Each fired sonar's beam is visited row by row over its chord, out to r + δ (R_ut with no
     /// echo): ZONE0 → 0, ZONE1 → [`zone1_value`], overlaps by [`combine_readings`]; cells no
@@ -133,54 +145,80 @@ impl UtIr {
         self.envelopes.clear();
         self.envelopes.extend(scan.ir.iter().map(|r| IrEnvelope::new(r, models)));
 
-        let (width, height, res) = (self.raw.width, self.raw.height, self.raw.resolution);
-        let origin = self.raw.origin;
+        let (width, height, res) = (self.out.width, self.out.height, self.out.resolution);
+        let origin = self.out.origin;
         self.raw_footprint.clear();
         for beam in &self.beams {
             let apex = beam.sector.apex;
-            let dx0 = origin.x + 0.5 * res - apex.x;
-            for (j, cols) in beam.sector.spans(&self.raw) {
-                self.raw_footprint.add(j, cols.clone());
-                let dy = origin.y + (j as f64 + 0.5) * res - apex.y;
-                let row = &mut self.raw.cells[j * width..j * width + width];
-                for i in cols {
-                    let dx = dx0 + i as f64 * res;
-                    let v = match beam.zone_offset(dx, dy, dx * dx + dy * dy) {
-                        Zone::Zone0 => 0.0,
-                        Zone::Zone1 => zone1_value(P2::new(apex.x + dx, apex.y + dy), &self.envelopes),
-                        Zone::Unknown => continue,
-                    };
-                    row[i] = combine_readings(row[i], v);
+            let columns = ColumnMap::new(&self.out, apex);
+            let zone0_radius = beam.zone0_radius();
+            for (j, span) in beam.sector.spans(&self.out) {
+                self.raw_footprint.add(j, span.clone());
+                // As `Grid::center` computes it, so that the cells match `table_3_1_value`'s.
+                let cy = origin.y + (j as f64 + 0.5) * res;
+                let dy = cy - apex.y;
+                // Cells strictly inside ZONE0 need no test; only those near the beam's edges and
+                // its arc do.
+                let inner = beam
+                    .sector
+                    .chord(dy, zone0_radius, -INTERIOR_MARGIN_M)
+                    .map(|(lo, hi)| columns.covering(lo, hi))
+                    .unwrap_or(span.start..span.start);
+                let inner = inner.start.clamp(span.start, span.end)..inner.end.clamp(span.start, span.end);
+                let row = &mut self.raw[j * width..j * width + width];
+                row[inner.clone()].fill(EMPTY);
+                for i in (span.start..inner.start).chain(inner.end.max(inner.start)..span.end) {
+                    let cx = origin.x + (i as f64 + 0.5) * res;
+                    let dx = cx - apex.x;
+                    match beam.zone_offset(dx, dy, dx * dx + dy * dy) {
+                        Zone::Zone0 => row[i] = EMPTY,
+                        Zone::Zone1 => {
+                            if zone1_value(P2::new(cx, cy), &self.envelopes) == 0.0 {
+                                row[i] = EMPTY;
+                            } else if row[i] != EMPTY {
+                                row[i] = OCCUPIED;
+                            }
+                        }
+                        Zone::Unknown => {}
+                    }
                 }
             }
         }
 
         self.raw_footprint.dilate_into(&mut self.out_footprint, width);
-        self.column_sums.resize(width, 0.0);
         for (j, cols) in self.out_footprint.rows() {
-            // The mask is separable: sums down the (up to) three rows, then across three
-            // columns. Raw values are multiples of 0.5, so every partial sum is exact and the
-            // result is bit for bit that of `mask_3x3_at`.
+            // The mask is separable: sums down the (up to) three rows, then across three columns.
             let (k0, k1) = (j.saturating_sub(1), (j + 2).min(height));
             let (c0, c1) = (cols.start.saturating_sub(1), (cols.end + 1).min(width));
             let sums = &mut self.column_sums[c0..c1];
-            sums.copy_from_slice(&self.raw.cells[k0 * width + c0..k0 * width + c1]);
+            sums.copy_from_slice(&self.raw[k0 * width + c0..k0 * width + c1]);
             for k in k0 + 1..k1 {
-                for (s, v) in sums.iter_mut().zip(&self.raw.cells[k * width + c0..k * width + c1]) {
+                for (s, v) in sums.iter_mut().zip(&self.raw[k * width + c0..k * width + c1]) {
                     *s += v;
                 }
             }
-            let rows = k1 - k0;
+            let sums = &self.column_sums;
             let out = &mut self.out.cells[j * width..j * width + width];
-            for i in cols {
+            let rows = k1 - k0;
+            let edge = |i: usize| {
                 let (l0, l1) = (i.saturating_sub(1), (i + 2).min(width));
-                let sum: f64 = self.column_sums[l0..l1].iter().sum();
-                // sum = n/2 for an integer n ≤ 18, and n / (2·count) rounds exactly as sum / count.
-                out[i] = MEAN_OF_HALVES[rows * (l1 - l0)][(2.0 * sum) as usize];
+                let n: u8 = sums[l0..l1].iter().sum();
+                MEAN_OF_HALVES[rows * (l1 - l0)][n as usize]
+            };
+            let inner = cols.start.max(1)..cols.end.min(width - 1).max(cols.start.max(1));
+            if cols.start < inner.start {
+                out[cols.start] = edge(cols.start);
+            }
+            let means = &MEAN_OF_HALVES[rows * 3];
+            for (o, w) in out[inner.clone()].iter_mut().zip(sums[inner.start - 1..].windows(3)) {
+                *o = means[(w[0] + w[1] + w[2]) as usize];
+            }
+            if inner.end < cols.end {
+                out[cols.end - 1] = edge(cols.end - 1);
             }
         }
         for (j, cols) in self.raw_footprint.rows() {
-            self.raw.cells[j * width..][cols].fill(0.5);
+            self.raw[j * width..][cols].fill(UNKNOWN);
         }
         (&self.out, &self.out_footprint)
     }

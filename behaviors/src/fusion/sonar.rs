@@ -64,9 +64,9 @@ pub struct Sector {
     reach_sq: f64,
     cos_half: f64,
     cos_half_sq: f64,
-    /// Inward normals of the two straight edges, for the row chords; `None` when the sector is
-    /// not convex (half-angle ≥ 90°), where the chord of the disc alone is used.
-    edge_normals: Option<(V2, V2)>,
+    /// The two straight edges as bounds on a row, for the chords; `None` when the sector is not
+    /// convex (half-angle ≥ 90°), where the chord of the disc alone is used.
+    edges: Option<[EdgeBound; 2]>,
     /// The sector's extent in y relative to the apex, so only its rows are looked at.
     dy_range: (f64, f64),
 }
@@ -77,9 +77,10 @@ impl Sector {
     pub fn new(apex: P2, heading: f64, half_angle: f64, reach: f64) -> Self {
         let half = half_angle.abs();
         let reach = reach.max(0.0);
-        let edge_normals = (half < std::f64::consts::FRAC_PI_2 - 1e-9).then(|| {
+        let edges = (half < std::f64::consts::FRAC_PI_2 - 1e-9).then(|| {
             let (left, right) = (heading + half, heading - half);
-            (V2::new(left.sin(), -left.cos()), V2::new(-right.sin(), right.cos()))
+            // Inward normals: the half-planes n·d ≥ 0 whose intersection is the wedge.
+            [V2::new(left.sin(), -left.cos()), V2::new(-right.sin(), right.cos())].map(EdgeBound::new)
         });
         // y extent: the apex, both ends of the arc, and the arc's top or bottom if it is inside.
         let (mut lo, mut hi) = (0.0_f64, 0.0_f64);
@@ -104,7 +105,7 @@ impl Sector {
             reach_sq: reach * reach,
             cos_half: half.cos(),
             cos_half_sq: half.cos() * half.cos(),
-            edge_normals,
+            edges,
             dy_range: (lo, hi),
         }
     }
@@ -131,47 +132,116 @@ impl Sector {
         self.contains_offset(dx, dy, dx * dx + dy * dy)
     }
 
+    /// The interval of dx (offset from the apex along x) where the row at offset `dy` crosses
+    /// the sector shrunk to radius `radius` with every boundary moved outward by `grow` metres
+    /// (inward when negative), or `None` when it misses. With `grow` < 0 every point of the
+    /// interval lies strictly inside, by a margin far above rounding; with `grow` > 0 the interval
+    /// covers every point inside.
+    #[inline]
+    pub fn chord(&self, dy: f64, radius: f64, grow: f64) -> Option<(f64, f64)> {
+        let r = radius + grow;
+        let h2 = r * r - dy * dy;
+        if !(r > 0.0 && h2 >= 0.0) {
+            return None;
+        }
+        let h = h2.sqrt();
+        let (mut lo, mut hi) = (-h, h);
+        if let Some(edges) = &self.edges {
+            for e in edges {
+                // n·(dx, dy) ≥ −grow: a half-line of dx on this row.
+                match *e {
+                    EdgeBound::Lower { slope, inv_nx } => lo = lo.max(slope * dy - grow * inv_nx),
+                    EdgeBound::Upper { slope, inv_nx } => hi = hi.min(slope * dy - grow * inv_nx),
+                    EdgeBound::Flat { ny } => {
+                        if ny * dy < -grow {
+                            return None;
+                        }
+                    }
+                }
+            }
+        }
+        (lo <= hi).then_some((lo, hi))
+    }
+
     /// Each row `j` of `grid` whose cells the sector may contain, with the columns whose centres
-    /// may lie inside: the chord of disc ∩ wedge at the row's centre line, widened by half a cell
+    /// may lie inside: the chord of disc ∩ wedge at the row's centre line, grown by half a cell
     /// so rounding never loses a cell (callers still test each cell). Only rows of
     /// [`Grid::window`] around the apex are looked at. The iterator copies what it needs from
     /// `grid`, so the caller may write to the grid while iterating.
     pub fn spans(&self, grid: &Grid) -> impl Iterator<Item = (usize, Range<usize>)> + use<> {
         let s = *self;
         let (_, rows) = grid.window(s.apex, s.reach);
-        let (origin, res, width) = (grid.origin, grid.resolution, grid.width);
-        let margin = 0.5 * res;
+        let cols = ColumnMap::new(grid, s.apex);
+        let margin = 0.5 * grid.resolution;
         // Rows whose centre line lies within the sector's y extent (widened by the margin).
-        let row_of = |dy: f64| (s.apex.y + dy - origin.y) / res - 0.5;
-        let first_row = row_of(s.dy_range.0 - margin).ceil().max(0.0) as usize;
-        let end_row = (row_of(s.dy_range.1 + margin).floor() + 1.0).max(0.0) as usize;
+        let (oy, res) = (grid.origin.y, grid.resolution);
+        let row_of = |dy: f64| (s.apex.y + dy - oy) / res - 0.5;
+        let first_row = (-floor(-row_of(s.dy_range.0 - margin))).max(0.0) as usize;
+        let end_row = (floor(row_of(s.dy_range.1 + margin)) + 1.0).max(0.0) as usize;
         let rows = rows.start.max(first_row)..rows.end.min(end_row).max(rows.start.max(first_row));
         rows.filter_map(move |j| {
-            let dy = origin.y + (j as f64 + 0.5) * res - s.apex.y;
-            let h2 = s.reach_sq - dy * dy;
-            if h2 < 0.0 {
-                return None;
-            }
-            let half_chord = h2.sqrt();
-            let (mut lo, mut hi) = (-half_chord, half_chord);
-            if let Some((n1, n2)) = s.edge_normals {
-                // n·(dx, dy) ≥ 0 for each edge: a half-line of dx on this row.
-                for n in [n1, n2] {
-                    if n.x > 1e-12 {
-                        lo = lo.max(-n.y * dy / n.x);
-                    } else if n.x < -1e-12 {
-                        hi = hi.min(-n.y * dy / n.x);
-                    } else if n.y * dy < -margin {
-                        return None;
-                    }
-                }
-            }
-            let to_col = |dx: f64| (s.apex.x + dx - origin.x) / res - 0.5;
-            let first = (to_col(lo - margin).ceil().max(0.0) as usize).min(width);
-            let last = ((to_col(hi + margin).floor() + 1.0).max(0.0) as usize).min(width);
-            (first < last).then_some((j, first..last))
+            let dy = oy + (j as f64 + 0.5) * res - s.apex.y;
+            let (lo, hi) = s.chord(dy, s.reach, margin)?;
+            let c = cols.covering(lo, hi);
+            (!c.is_empty()).then_some((j, c))
         })
     }
+}
+
+/// One straight edge of a convex sector as a bound on dx along a row: n·(dx, dy) ≥ 0 for its
+/// inward normal n is `dx ≥ slope·dy` (n_x > 0), `dx ≤ slope·dy` (n_x < 0), or a condition on dy
+/// alone for a horizontal edge.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum EdgeBound {
+    Lower { slope: f64, inv_nx: f64 },
+    Upper { slope: f64, inv_nx: f64 },
+    Flat { ny: f64 },
+}
+
+impl EdgeBound {
+    fn new(n: V2) -> Self {
+        if n.x.abs() < 1e-9 {
+            EdgeBound::Flat { ny: n.y }
+        } else if n.x > 0.0 {
+            EdgeBound::Lower { slope: -n.y / n.x, inv_nx: 1.0 / n.x }
+        } else {
+            EdgeBound::Upper { slope: -n.y / n.x, inv_nx: 1.0 / n.x }
+        }
+    }
+}
+
+/// Converts intervals of dx from an apex into ranges of grid columns.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ColumnMap {
+    /// Column coordinate of dx = 0 minus half a cell: the column whose centre is at dx sits at
+    /// `offset + dx · inv_res`.
+    offset: f64,
+    inv_res: f64,
+    width: f64,
+}
+
+impl ColumnMap {
+    /// The map for `grid`'s columns and offsets from `apex`.
+    pub fn new(grid: &Grid, apex: P2) -> Self {
+        let inv_res = 1.0 / grid.resolution;
+        Self { offset: (apex.x - grid.origin.x) * inv_res - 0.5, inv_res, width: grid.width as f64 }
+    }
+
+    /// The columns whose centres lie in [lo, hi] (clamped to the grid).
+    #[inline]
+    pub fn covering(&self, lo: f64, hi: f64) -> Range<usize> {
+        let first = (-floor(-(self.offset + lo * self.inv_res))).clamp(0.0, self.width) as usize;
+        let last = (floor(self.offset + hi * self.inv_res) + 1.0).clamp(0.0, self.width) as usize;
+        first..last.max(first)
+    }
+}
+
+/// ⌊x⌋ for the cell coordinates of the rasteriser (|x| < 2⁶³), without a libm call: the target's
+/// baseline instruction set has no rounding instruction and `f64::floor` is a call.
+#[inline]
+fn floor(x: f64) -> f64 {
+    let t = x as i64 as f64;
+    if t > x { t - 1.0 } else { t }
 }
 
 /// What a fired sonar reported, with Flynn's rule that a reading at the range limit means
@@ -225,6 +295,11 @@ impl SonarBeam {
         Some(Self { sector, ret, zone0_sq, zone1_sq })
     }
 
+    /// The radius of ZONE0: r − δ (0 when the reading is nearer than δ), or R_ut with no echo.
+    pub fn zone0_radius(&self) -> f64 {
+        if self.zone0_sq.is_infinite() { self.sector.reach } else { self.zone0_sq.sqrt() }
+    }
+
     /// The zone of the offset `(dx, dy)` from the transducer, `d2 = dx² + dy²`.
     #[inline]
     pub fn zone_offset(&self, dx: f64, dy: f64, d2: f64) -> Zone {
@@ -263,20 +338,21 @@ pub fn combine_readings(current: f64, new: f64) -> f64 {
     if dn > dc || (dn == dc && new < current) { new } else { current }
 }
 
-/// The cells one scan touched: one span of columns per row (possibly empty), so later passes
-/// (the 3×3 mask, the Bayes update, resetting scratch buffers) visit only those.
-#[derive(Debug, Clone, PartialEq, Default)]
+/// The cells one scan touched: per row, a few disjoint spans of columns (sorted, merged when
+/// they overlap or touch), so later passes (the 3×3 mask, the Bayes update, resetting scratch
+/// buffers) visit only those — not the gaps between beams that share a row.
+#[derive(Debug, Clone, PartialEq)]
 pub struct Footprint {
-    /// Per row `lo..hi` columns; empty when `lo >= hi`.
-    spans: Vec<(usize, usize)>,
-    /// Rows with a non-empty span lie in `rows`.
+    /// Per row, `(lo, hi)` column spans, sorted and disjoint.
+    spans: Vec<Vec<(usize, usize)>>,
+    /// Rows with a span lie in `rows.0..rows.1`.
     rows: (usize, usize),
 }
 
 impl Footprint {
     /// An empty footprint for a grid of `height` rows.
     pub fn new(height: usize) -> Self {
-        Self { spans: vec![(usize::MAX, 0); height], rows: (usize::MAX, 0) }
+        Self { spans: vec![Vec::new(); height], rows: (usize::MAX, 0) }
     }
 
     /// Every cell of `grid`.
@@ -291,18 +367,31 @@ impl Footprint {
     /// Forget every span.
     pub fn clear(&mut self) {
         for j in self.row_range() {
-            self.spans[j] = (usize::MAX, 0);
+            self.spans[j].clear();
         }
         self.rows = (usize::MAX, 0);
     }
 
-    /// Add `cols` of row `j` (the row's span becomes the smallest one covering both).
+    /// Add `cols` of row `j`, merging it with the spans it overlaps or touches.
     pub fn add(&mut self, j: usize, cols: Range<usize>) {
         if cols.is_empty() {
             return;
         }
-        let s = &mut self.spans[j];
-        *s = (s.0.min(cols.start), s.1.max(cols.end));
+        let row = &mut self.spans[j];
+        let (mut lo, mut hi) = (cols.start, cols.end);
+        let first = row.partition_point(|s| s.1 < lo);
+        let mut last = first;
+        while last < row.len() && row[last].0 <= hi {
+            lo = lo.min(row[last].0);
+            hi = hi.max(row[last].1);
+            last += 1;
+        }
+        if last == first + 1 {
+            row[first] = (lo, hi);
+        } else {
+            row.drain(first..last);
+            row.insert(first, (lo, hi));
+        }
         self.rows = (self.rows.0.min(j), self.rows.1.max(j + 1));
     }
 
@@ -311,12 +400,9 @@ impl Footprint {
         self.rows.0.min(self.rows.1)..self.rows.1
     }
 
-    /// Each non-empty row with its columns.
+    /// Each span with its row, rows in order and spans left to right.
     pub fn rows(&self) -> impl Iterator<Item = (usize, Range<usize>)> + '_ {
-        self.row_range().filter_map(|j| {
-            let (lo, hi) = self.spans[j];
-            (lo < hi).then_some((j, lo..hi))
-        })
+        self.row_range().flat_map(move |j| self.spans[j].iter().map(move |&(lo, hi)| (j, lo..hi)))
     }
 
     /// Whether no cell is in the footprint.
@@ -327,13 +413,38 @@ impl Footprint {
     /// Write into `out` this footprint grown by one cell in every direction (the cells a 3×3
     /// mask over this footprint can change), clamped to `width` × the footprint's height.
     pub fn dilate_into(&self, out: &mut Footprint, width: usize) {
-        out.spans.resize(self.spans.len(), (usize::MAX, 0));
+        out.spans.resize(self.spans.len(), Vec::new());
         out.clear();
         let height = self.spans.len();
-        for (j, cols) in self.rows() {
-            let grown = cols.start.saturating_sub(1)..(cols.end + 1).min(width);
-            for k in j.saturating_sub(1)..(j + 2).min(height) {
-                out.add(k, grown.clone());
+        let rows = self.row_range();
+        if rows.is_empty() {
+            return;
+        }
+        for k in rows.start.saturating_sub(1)..(rows.end + 1).min(height) {
+            // Row k of the result: the spans of rows k − 1, k, k + 1, each grown by one column,
+            // merged in one pass over their starts in order.
+            let sources = [k.checked_sub(1), Some(k), (k + 1 < height).then_some(k + 1)];
+            let mut next = [0usize; 3];
+            let row = &mut out.spans[k];
+            loop {
+                let mut pick: Option<(usize, (usize, usize))> = None;
+                for (n, src) in sources.iter().enumerate() {
+                    if let Some(&(lo, hi)) = src.and_then(|r| self.spans[r].get(next[n])) {
+                        let grown = (lo.saturating_sub(1), (hi + 1).min(width));
+                        if pick.is_none_or(|(_, p)| grown.0 < p.0) {
+                            pick = Some((n, grown));
+                        }
+                    }
+                }
+                let Some((n, (lo, hi))) = pick else { break };
+                next[n] += 1;
+                match row.last_mut() {
+                    Some(last) if lo <= last.1 => last.1 = last.1.max(hi),
+                    _ => row.push((lo, hi)),
+                }
+            }
+            if !row.is_empty() {
+                out.rows = (out.rows.0.min(k), out.rows.1.max(k + 1));
             }
         }
     }
@@ -561,6 +672,23 @@ pub(crate) mod tests {
         assert_eq!(rows, vec![(3, 2..9), (4, 2..9), (5, 2..9)]);
         g.clear();
         assert!(g.is_empty() && g.rows().next().is_none());
+        f.add(9, 0..1);
+        f.dilate_into(&mut g, 9);
+        assert_eq!(g.rows().filter(|(j, _)| *j == 8).collect::<Vec<_>>(), vec![(8, 0..2)]);
+        assert_eq!(g.rows().filter(|(j, _)| *j == 9).count(), 1);
+    }
+
+    #[test]
+    fn footprint_keeps_separate_spans_apart_and_merges_touching_ones() {
+        let mut f = Footprint::new(3);
+        f.add(1, 10..12);
+        f.add(1, 2..4);
+        f.add(1, 6..7);
+        assert_eq!(f.rows().collect::<Vec<_>>(), vec![(1, 2..4), (1, 6..7), (1, 10..12)]);
+        f.add(1, 4..6);
+        assert_eq!(f.rows().collect::<Vec<_>>(), vec![(1, 2..7), (1, 10..12)]);
+        f.add(1, 0..20);
+        assert_eq!(f.rows().collect::<Vec<_>>(), vec![(1, 0..20)]);
     }
 
     #[test]
