@@ -53,13 +53,21 @@ fn every_method_scores_in_range_on_every_world_and_ut_ir_is_compared_with_sonar(
             .map(|r| format!("{}={:.4}@{:.2}", r.method, r.match_index, r.best_threshold))
             .collect();
         println!(
-            "{:<16} {}  (ut-ir − sonar = {:+.4})",
+            "{:<16} {}  (ut-ir − sonar = {:+.6})",
             loaded.world.name,
             row.join("  "),
             get("ut-ir") - get("sonar")
         );
-        let per_view = |m: &str| eval.results.iter().find(|r| r.method == m).map(|r| r.per_view.clone()).unwrap_or_default();
-        println!("{:<16} views --at {}; per view ut-ir {:.4?} sonar {:.4?}", "", shown.join(" --at "), per_view("ut-ir"), per_view("sonar"));
+        let per_view = |m: &str| {
+            eval.results.iter().find(|r| r.method == m).map(|r| r.per_view.clone()).unwrap_or_default()
+        };
+        println!(
+            "{:<16} views --at {}; per view ut-ir {:.4?} sonar {:.4?}",
+            "",
+            shown.join(" --at "),
+            per_view("ut-ir"),
+            per_view("sonar")
+        );
         table.push((loaded.world.name.clone(), get("ut-ir"), get("sonar")));
     }
     assert!(table.len() >= 3);

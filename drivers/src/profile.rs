@@ -210,7 +210,7 @@ fields! {
     "ir.range_m" => ir.range_m: Number, "m", "default: Banner short-range diffuse detector", "R_ir: detection range";
     "ir.envelope_half_angle_deg" => ir.envelope_half_angle: Degrees, "°", "default", "δφ: half-width of the detection envelope";
     "ir.ring_radius_m" => ir.ring_radius_m: Number, "m", "default", "distance of each detector from the turntable axis";
-    "ir.first_angle_deg" => ir.first_angle: Degrees, "°", "default: between the sonars", "direction of detector 0 on the turntable";
+    "ir.first_angle_deg" => ir.first_angle: Degrees, "°", "default: each detector rides on a sonar axis, so Table 3.1 can confirm or clear the arcs (at 22.5°, between the beams, it never meets one)", "direction of detector 0 on the turntable";
     "ir.acquisition_s" => ir.timing.acquisition_s: Number, "s", "default", "α per detector";
     "ir.processing_s" => ir.timing.processing_s: Number, "s", "default", "τ per detector";
     "ir.integration_s" => ir.timing.integration_s: Number, "s", "default", "λ per detector";
@@ -271,7 +271,7 @@ impl Profile {
                 range_m: 0.8,
                 envelope_half_angle: deg(5.0),
                 ring_radius_m: 0.2,
-                first_angle: deg(22.5),
+                first_angle: deg(0.0),
                 timing: SensorTiming { acquisition_s: 0.002, processing_s: 0.0002, integration_s: 0.001 },
             },
             bumpers: 2,
