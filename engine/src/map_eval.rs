@@ -13,9 +13,9 @@ use std::path::Path;
 
 use nalgebra::{Isometry2, Vector2};
 use sparta_behaviors::fusion::quality::{self, HeldOut, Region};
-use sparta_behaviors::fusion::{Grid, IrReading, MapBuilder, Method, Scan, SensorModels, SonarReading};
+use sparta_behaviors::fusion::{Grid, MapBuilder, Method, Scan, SensorModels};
 use sparta_drivers::sim::Sim;
-use sparta_drivers::{Echo, InfraredArray, PanUnit, Profile, SonarRing, World};
+use sparta_drivers::{InfraredArray, PanUnit, Profile, SonarRing, World};
 
 /// Side of the SSD window (eq. 3.4).
 pub const WINDOW: usize = 3;
@@ -83,26 +83,7 @@ pub fn view_scans(
         let mask = |n: usize| if n >= 32 { u32::MAX } else { (1u32 << n) - 1 };
         let echoes = SonarRing::fire(&mut sim, mask(profile.sonar.count)).unwrap_or_default();
         let seen = InfraredArray::fire(&mut sim, mask(profile.ir.count)).unwrap_or_default();
-        let sonar = echoes
-            .iter()
-            .enumerate()
-            .filter(|(_, e)| !matches!(e, Echo::NotFired))
-            .map(|(i, &echo)| {
-                let (origin, heading) = profile.sonar_mount(&pose, pan_now, i);
-                SonarReading { origin, heading, echo }
-            })
-            .collect();
-        let ir = seen
-            .iter()
-            .enumerate()
-            .filter_map(|(i, s)| {
-                s.map(|seen| {
-                    let (origin, heading) = profile.ir_mount(&pose, pan_now, i);
-                    IrReading { origin, heading, seen }
-                })
-            })
-            .collect();
-        scans.push(Scan { sonar, ir });
+        scans.push(Scan::from_readings(profile, &pose, pan_now, &echoes, &seen));
     }
     scans
 }

@@ -28,6 +28,40 @@ pub struct Scan {
     pub ir: Vec<IrReading>,
 }
 
+impl Scan {
+    /// The readings of one firing as a world-frame scan: sensor `i` sits where the profile
+    /// mounts it on a robot at `pose_world_robot` with the turntable at `pan`. Sensors that were
+    /// not fired are left out.
+    pub fn from_readings(
+        profile: &Profile,
+        pose_world_robot: &nalgebra::Isometry2<f64>,
+        pan: f64,
+        echoes: &[Echo],
+        seen: &[Option<bool>],
+    ) -> Self {
+        let sonar = echoes
+            .iter()
+            .enumerate()
+            .filter(|(_, e)| !matches!(e, Echo::NotFired))
+            .map(|(i, &echo)| {
+                let (origin, heading) = profile.sonar_mount(pose_world_robot, pan, i);
+                SonarReading { origin, heading, echo }
+            })
+            .collect();
+        let ir = seen
+            .iter()
+            .enumerate()
+            .filter_map(|(i, s)| {
+                s.map(|seen| {
+                    let (origin, heading) = profile.ir_mount(pose_world_robot, pan, i);
+                    IrReading { origin, heading, seen }
+                })
+            })
+            .collect();
+        Self { sonar, ir }
+    }
+}
+
 /// Parameters of the inverse sensor models (SPEC §2).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SensorModels {

@@ -4,7 +4,7 @@
 use sparta_drivers::Echo;
 
 use crate::blackboard::{Value, ValueType};
-use crate::fusion::{IrReading, Scan, SonarReading};
+use crate::fusion::Scan;
 use crate::leaf::{Args, Input, KeySpec, Leaf, LeafKind, LeafSpec, Literal, ParamDir, ParamSpec, TickCtx};
 use crate::status::Status;
 
@@ -177,26 +177,8 @@ impl Leaf for Sense {
             let echoes = robot.sonar().fire(sonar_mask)?;
             let seen = robot.ir().fire(ir_mask)?;
             let profile = robot.profile();
-            let sonar = echoes
-                .iter()
-                .enumerate()
-                .filter(|(_, e)| !matches!(e, Echo::NotFired))
-                .map(|(i, &echo)| {
-                    let (origin, heading) = profile.sonar_mount(&pose, pan, i);
-                    SonarReading { origin, heading, echo }
-                })
-                .collect();
-            let ir = seen
-                .iter()
-                .enumerate()
-                .filter_map(|(i, s)| {
-                    s.map(|seen| {
-                        let (origin, heading) = profile.ir_mount(&pose, pan, i);
-                        IrReading { origin, heading, seen }
-                    })
-                })
-                .collect();
-            Ok::<_, sparta_drivers::DriverError>((Scan { sonar, ir }, profile.sonar.max_range_m))
+            let scan = Scan::from_readings(profile, &pose, pan, &echoes, &seen);
+            Ok::<_, sparta_drivers::DriverError>((scan, profile.sonar.max_range_m))
         })();
         match result {
             Ok((scan, max_range)) => {
