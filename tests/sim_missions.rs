@@ -190,7 +190,7 @@ fn sensing_takes_one_cycle_of_simulated_time_and_keeps_the_scan() {
 #[test]
 fn sense_and_fuse_build_a_map_in_the_simulator() {
     let program = tree_from(
-        "trees:\n  main:\n    repeat: 5\n    do:\n      - action: sense\n      - action: fuse\n        with: { method: ut-ir, extent_m: 12.0 }\n",
+        "blackboard: { scans_fused: 0 }\ntrees:\n  main:\n    while: \"scans_fused < 5\"\n    do:\n      - action: sense\n      - action: fuse\n        with: { method: ut-ir, extent_m: 12.0 }\n",
     );
     let w = workspace_1();
     let mut fused = 0;
@@ -206,4 +206,34 @@ fn sense_and_fuse_build_a_map_in_the_simulator() {
     // Free space the sonars swept (0.6 m ahead of the robot at (1, 1)) reads below 0.5.
     let (i, j) = map.cell_of(P2::new(1.6, 1.0)).expect("inside the map");
     assert!(map.get(i, j) < 0.5, "{}", map.get(i, j));
+}
+
+/// Moving obstacles clear from the navigation map: a person standing 1.25 m in front of the
+/// robot at the start reads as occupied after the first scans; once they have walked away (to
+/// y > 9 m, out of every beam) the same cells read free again.
+#[test]
+fn cells_a_moving_obstacle_has_left_clear_again() {
+    let world = "name: walkway\nbounds: { min: [0.0, 0.0], max: [10.0, 20.0] }\n\
+moving_obstacles:\n  - circle: { center: [3.5, 4.0], radius: 0.25 }\n    waypoints: [[3.5, 4.0], [3.5, 19.0]]\n    speed: 0.5\n\
+robot:\n  profile: sparta\n  start: { x: 2.0, y: 4.0, heading_deg: 0 }\n";
+    let w = sparta_engine::world_file::world_from_str(Path::new("walkway.yaml"), world)
+        .unwrap_or_else(|ds| panic!("{}", ds.iter().map(|d| d.headline()).collect::<Vec<_>>().join("\n")));
+    let program = tree_from(
+        // `while` ends each iteration at a tick boundary: one scan per SID cycle.
+        "blackboard: { scans_fused: 0 }\ntrees:\n  main:\n    while: \"scans_fused < 45\"\n    do:\n      - action: sense\n      - action: fuse\n        with: { method: ut-ir, extent_m: 12.0 }\n",
+    );
+    let probe = P2::new(3.27, 4.0); // the near side of the person at the start
+    let (mut early, mut late) = (f64::NAN, f64::NAN);
+    run(program, w.world, w.profile, &opts(0), |m, _| {
+        if let Some(map) = m.shared().map.as_ref().map(|b| b.map()) {
+            let (i, j) = map.cell_of(probe).expect("inside the map");
+            if m.shared().scans_fused == 2 {
+                early = map.get(i, j);
+            }
+            late = map.get(i, j);
+        }
+    })
+    .expect("runs");
+    assert!(early > 0.5, "the person reads as occupied at first: {early}");
+    assert!(late < 0.5, "the cells clear once the person has gone: {late}");
 }

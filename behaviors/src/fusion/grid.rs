@@ -75,6 +75,27 @@ impl Grid {
         self.cells[k] = v;
     }
 
+    /// A robot-centred local window: the `half_cells`-cell neighbourhood of the cell containing
+    /// `centre`, as a grid of its own (cells outside this grid read `outside`). Side 2·half + 1.
+    pub fn local_window(&self, centre: P2, half_cells: usize, outside: f64) -> Grid {
+        let side = 2 * half_cells + 1;
+        let ci = ((centre.x - self.origin.x) / self.resolution).floor() as i64;
+        let cj = ((centre.y - self.origin.y) / self.resolution).floor() as i64;
+        let (i0, j0) = (ci - half_cells as i64, cj - half_cells as i64);
+        let origin =
+            P2::new(self.origin.x + i0 as f64 * self.resolution, self.origin.y + j0 as f64 * self.resolution);
+        let mut out = Grid::new(origin, self.resolution, side, side, outside);
+        for dj in 0..side {
+            for di in 0..side {
+                let (i, j) = (i0 + di as i64, j0 + dj as i64);
+                if i >= 0 && j >= 0 && (i as usize) < self.width && (j as usize) < self.height {
+                    out.set(di, dj, self.get(i as usize, j as usize));
+                }
+            }
+        }
+        out
+    }
+
     /// The range of cells (inclusive-exclusive, clamped to the grid) whose centres may lie within
     /// `radius` of `p`: the window to visit for a sensor of that range.
     pub fn window(&self, p: P2, radius: f64) -> (std::ops::Range<usize>, std::ops::Range<usize>) {
@@ -104,6 +125,19 @@ mod tests {
         assert_eq!(g.cell_of(P2::new(-0.01, 1.0)), None);
         let c = g.center(1, 0);
         assert!((c.x - 0.075).abs() < 1e-12 && (c.y - 0.025).abs() < 1e-12);
+    }
+
+    #[test]
+    fn local_window_is_centred_on_the_robot_and_pads_outside() {
+        let mut g = Grid::covering(P2::new(0.0, 0.0), P2::new(1.0, 1.0), 0.1, 0.5);
+        g.set(0, 0, 0.9);
+        let w = g.local_window(P2::new(0.05, 0.05), 2, -1.0);
+        assert_eq!((w.width, w.height), (5, 5));
+        assert_eq!(w.get(2, 2), 0.9, "the robot's cell is the centre");
+        assert_eq!(w.get(0, 0), -1.0, "outside the map");
+        assert_eq!(w.get(3, 3), 0.5);
+        // World positions agree between the window and the map.
+        assert_eq!(w.cell_of(P2::new(0.15, 0.05)), Some((3, 2)));
     }
 
     #[test]
