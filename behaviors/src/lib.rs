@@ -12,6 +12,7 @@ pub mod blackboard;
 pub mod fusion;
 pub mod leaf;
 pub mod leaves;
+pub mod nav;
 pub mod shared;
 pub mod status;
 

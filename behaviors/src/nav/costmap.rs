@@ -1,0 +1,151 @@
+//! The planning cost map: occupied cells from the fused map and the prior map, inflated by the
+//! robot's radius, with a cost that falls off with clearance so paths keep their distance.
+
+use std::collections::VecDeque;
+
+use sparta_drivers::geometry::P2;
+
+use crate::fusion::Grid;
+
+/// Cells at or above this occupancy are obstacles for planning.
+pub const OCCUPIED: f64 = 0.65;
+
+/// A cost map: per cell, the distance to the nearest obstacle cell (metres, approximate
+/// 8-connected chamfer) and whether the robot's centre may be there.
+#[derive(Debug, Clone)]
+pub struct CostMap {
+    pub grid: Grid,
+    /// Distance from each cell centre to the nearest obstacle cell centre, metres.
+    pub clearance: Vec<f64>,
+    /// The robot's radius plus margin: cells closer than this to an obstacle are forbidden.
+    pub inflation: f64,
+}
+
+impl CostMap {
+    /// Build from an occupancy map (values ≥ [`OCCUPIED`] are obstacles) merged with `prior`
+    /// (same geometry, 1 = known obstacle), inflated by `inflation` metres.
+    pub fn new(map: &Grid, prior: Option<&Grid>, inflation: f64) -> Self {
+        let occupied: Vec<bool> = map
+            .cells
+            .iter()
+            .enumerate()
+            .map(|(k, &v)| v >= OCCUPIED || prior.is_some_and(|p| p.cells.get(k).is_some_and(|&q| q >= 0.5)))
+            .collect();
+        let clearance = chamfer(map.width, map.height, map.resolution, &occupied);
+        Self { grid: map.like(0.0), clearance, inflation }
+    }
+
+    /// Whether the robot's centre may stand in cell `k`.
+    #[inline]
+    pub fn free(&self, k: usize) -> bool {
+        self.clearance[k] >= self.inflation
+    }
+
+    /// The cost of entering cell `k` (∞ when forbidden): 1 plus a term that grows as clearance
+    /// shrinks towards the inflation radius (scale 0.3 m), so paths prefer open space.
+    #[inline]
+    pub fn cost(&self, k: usize) -> f64 {
+        let c = self.clearance[k];
+        if c < self.inflation { f64::INFINITY } else { 1.0 + 4.0 * (-(c - self.inflation) / 0.3).exp() }
+    }
+}
+
+/// Two-pass chamfer distance (weights 1 and √2 cells) to the nearest `occupied` cell, metres.
+/// Without any obstacle every distance is infinite.
+fn chamfer(w: usize, h: usize, res: f64, occupied: &[bool]) -> Vec<f64> {
+    let mut d: Vec<f64> = occupied.iter().map(|&o| if o { 0.0 } else { f64::INFINITY }).collect();
+    let diag = std::f64::consts::SQRT_2;
+    // Forward pass, then backward.
+    for j in 0..h {
+        for i in 0..w {
+            let k = j * w + i;
+            let mut best = d[k];
+            if i > 0 {
+                best = best.min(d[k - 1] + 1.0);
+            }
+            if j > 0 {
+                best = best.min(d[k - w] + 1.0);
+                if i > 0 {
+                    best = best.min(d[k - w - 1] + diag);
+                }
+                if i + 1 < w {
+                    best = best.min(d[k - w + 1] + diag);
+                }
+            }
+            d[k] = best;
+        }
+    }
+    for j in (0..h).rev() {
+        for i in (0..w).rev() {
+            let k = j * w + i;
+            let mut best = d[k];
+            if i + 1 < w {
+                best = best.min(d[k + 1] + 1.0);
+            }
+            if j + 1 < h {
+                best = best.min(d[k + w] + 1.0);
+                if i + 1 < w {
+                    best = best.min(d[k + w + 1] + diag);
+                }
+                if i > 0 {
+                    best = best.min(d[k + w - 1] + diag);
+                }
+            }
+            d[k] = best;
+        }
+    }
+    d.iter().map(|x| x * res).collect()
+}
+
+/// The free cell nearest to `p` (breadth-first), for a start or goal that lies in inflation.
+pub fn nearest_free(cost: &CostMap, p: P2) -> Option<(usize, usize)> {
+    let g = &cost.grid;
+    let (i0, j0) = g.cell_of(p)?;
+    let mut seen = vec![false; g.cells.len()];
+    let mut queue = VecDeque::from([(i0, j0)]);
+    seen[g.index(i0, j0)] = true;
+    while let Some((i, j)) = queue.pop_front() {
+        if cost.free(g.index(i, j)) {
+            return Some((i, j));
+        }
+        for (di, dj) in [(-1i64, 0i64), (1, 0), (0, -1), (0, 1)] {
+            let (ni, nj) = (i as i64 + di, j as i64 + dj);
+            if ni >= 0 && nj >= 0 && (ni as usize) < g.width && (nj as usize) < g.height {
+                let k = g.index(ni as usize, nj as usize);
+                if !seen[k] {
+                    seen[k] = true;
+                    queue.push_back((ni as usize, nj as usize));
+                }
+            }
+        }
+    }
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn clearance_is_the_distance_to_the_nearest_obstacle() {
+        let mut g = Grid::new(P2::new(0.0, 0.0), 0.1, 10, 1, 0.0);
+        g.set(0, 0, 1.0);
+        let c = CostMap::new(&g, None, 0.25);
+        assert!((c.clearance[5] - 0.5).abs() < 1e-12);
+        assert!(!c.free(2) && c.free(3), "inflation 0.25 m forbids cells within 2.5 cells");
+        assert!(c.cost(9) < c.cost(3));
+    }
+
+    #[test]
+    fn prior_obstacles_count_and_nearest_free_escapes_inflation() {
+        let g = Grid::new(P2::new(0.0, 0.0), 0.1, 10, 10, 0.0);
+        let mut prior = g.like(0.0);
+        prior.set(5, 5, 1.0);
+        let c = CostMap::new(&g, Some(&prior), 0.2);
+        assert!(!c.free(g.index(5, 6)));
+        let (i, j) = nearest_free(&c, P2::new(0.55, 0.55)).unwrap();
+        assert!(c.free(g.index(i, j)));
+        let d = ((i as f64 - 5.0).powi(2) + (j as f64 - 5.0).powi(2)).sqrt();
+        assert!((2.0..=3.0).contains(&d), "{i},{j}");
+    }
+}

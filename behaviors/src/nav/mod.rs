@@ -1,0 +1,10 @@
+//! Path planning and following for on-line obstacle avoidance: a cost map from the fused and
+//! prior maps, A* replanned every cycle, and pure pursuit along the path.
+
+pub mod astar;
+pub mod costmap;
+pub mod pursuit;
+
+pub use astar::plan;
+pub use costmap::CostMap;
+pub use pursuit::{lookahead_point, steer};
