@@ -134,50 +134,9 @@ pub fn run(samples: usize) -> BenchReport {
     }
 }
 
-/// The simulator benchmark's world: a 24 m square room with 16 pillars on a ring of radius 9 m,
-/// 4 boxes in the corners and 2 people walking across the ring — 22 obstacles for every ray.
+/// The simulator benchmark's world ([`sparta_drivers::sim::bench_world::ring_world`]).
 pub fn bench_world() -> sparta_drivers::World {
-    use sparta_drivers::geometry::{Circle, P2, Polygon, Shape};
-    use sparta_drivers::world::{MovingObstacle, RobotPlacement};
-    let c = P2::new(12.0, 12.0);
-    let pillars = (0..16).map(|i| {
-        let a = i as f64 * std::f64::consts::TAU / 16.0;
-        Shape::Circle(Circle {
-            center: c + nalgebra::Vector2::new(9.0 * a.cos(), 9.0 * a.sin()),
-            radius: 0.3,
-        })
-    });
-    let boxes = [(1.0, 1.0), (21.0, 1.0), (1.0, 21.0), (21.0, 21.0)].map(|(x, y)| {
-        Shape::Polygon(Polygon {
-            vertices: vec![
-                P2::new(x, y),
-                P2::new(x + 2.0, y),
-                P2::new(x + 2.0, y + 2.0),
-                P2::new(x, y + 2.0),
-            ],
-        })
-    });
-    let walker = |y: f64| MovingObstacle {
-        shape: Shape::Circle(Circle { center: P2::new(4.0, y), radius: 0.25 }),
-        waypoints: vec![P2::new(4.0, y), P2::new(20.0, y)],
-        speed: 0.5,
-    };
-    sparta_drivers::World {
-        name: "bench_ring".into(),
-        min: P2::new(0.0, 0.0),
-        max: P2::new(24.0, 24.0),
-        obstacles: pillars.chain(boxes).collect(),
-        unknown_obstacles: vec![],
-        moving_obstacles: vec![walker(4.5), walker(19.5)],
-        landmarks: vec![],
-        points_of_interest: vec![],
-        robot: RobotPlacement {
-            profile: "sparta".into(),
-            start: nalgebra::Isometry2::new(nalgebra::Vector2::new(17.0, 12.0), std::f64::consts::FRAC_PI_2),
-            odometry_error: None,
-        },
-        mission: None,
-    }
+    sparta_drivers::sim::bench_world::ring_world()
 }
 
 /// Simulated seconds per wall second while the simulated robot drives `distance_m` around a

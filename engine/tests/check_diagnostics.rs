@@ -3,13 +3,15 @@
 //! text, in words, with a suggestion where one exists. The last tests run the real binary with
 //! `--json`.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use sparta_engine::default_registry;
 use sparta_engine::diag::Diagnostic;
 use sparta_engine::tree::{load_program, program_from_str};
+
+mod support;
+use support::TempDir;
 
 // ---------------------------------------------------------------------------------------------
 // Helpers
@@ -54,36 +56,6 @@ fn helps(d: &Diagnostic, words: &[&str]) {
     let help = d.help.as_deref().unwrap_or_else(|| panic!("no help: {}", d.headline()));
     for w in words {
         assert!(help.contains(w), "help lacks {w:?}: {}", d.headline());
-    }
-}
-
-/// A fresh directory under the system temp dir, removed when dropped.
-struct TempDir(PathBuf);
-
-impl TempDir {
-    fn new(tag: &str) -> Self {
-        static N: AtomicUsize = AtomicUsize::new(0);
-        let nanos =
-            std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos());
-        let dir = std::env::temp_dir().join(format!(
-            "sparta-check-{tag}-{}-{nanos}-{}",
-            std::process::id(),
-            N.fetch_add(1, Ordering::Relaxed)
-        ));
-        std::fs::create_dir_all(&dir).expect("create temp dir");
-        TempDir(dir)
-    }
-
-    fn write(&self, name: &str, text: &str) -> PathBuf {
-        let p = self.0.join(name);
-        std::fs::write(&p, text).expect("write file");
-        p
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
     }
 }
 

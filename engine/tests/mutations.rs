@@ -12,10 +12,12 @@
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
 use sparta_engine::tree::{check_str, load_program, program_from_str};
+
+mod support;
+use support::TempDir;
 
 /// How many mutants go through the binary.
 const BINARY_SAMPLE: usize = 30;
@@ -169,30 +171,6 @@ fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
 /// `Ok(accepted)`, or `Err(panic message)` if `f` panicked.
 fn verdict(f: impl FnOnce() -> bool) -> Result<bool, String> {
     catch_unwind(AssertUnwindSafe(f)).map_err(|p| panic_text(p.as_ref()))
-}
-
-/// A fresh directory under the system temp dir, removed when dropped.
-struct TempDir(PathBuf);
-
-impl TempDir {
-    fn new(tag: &str) -> Self {
-        static N: AtomicUsize = AtomicUsize::new(0);
-        let nanos =
-            std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos());
-        let dir = std::env::temp_dir().join(format!(
-            "sparta-mutations-{tag}-{}-{nanos}-{}",
-            std::process::id(),
-            N.fetch_add(1, Ordering::Relaxed)
-        ));
-        std::fs::create_dir_all(&dir).expect("create temp dir");
-        TempDir(dir)
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
 }
 
 /// Copy the directory `from` into `to`, recursively.

@@ -3,52 +3,29 @@
 //! scripted and keep their leaves' ports, and malformed test files are refused with a position.
 //! Trees and test files are written into a fresh temp dir per test.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use sparta_behaviors::Status;
 use sparta_engine::default_registry;
 use sparta_engine::diag::Diagnostic;
 use sparta_engine::testing::{self, TestFile, TestResult};
 
+mod support;
+use support::TempDir;
+
+/// A temp dir holding the fixture trees below.
+fn fixture_dir(tag: &str) -> TempDir {
+    let d = TempDir::new(&format!("treetest-{tag}"));
+    d.write("tree.yaml", TREE);
+    d.write("hang.yaml", HANG);
+    d.write("loop.yaml", LOOP);
+    d
+}
+
 // ---------------------------------------------------------------------------------------------
 // Helpers
 // ---------------------------------------------------------------------------------------------
-
-/// A fresh directory under the system temp dir, removed when dropped.
-struct TempDir(PathBuf);
-
-impl TempDir {
-    fn new(tag: &str) -> Self {
-        static N: AtomicUsize = AtomicUsize::new(0);
-        let nanos =
-            std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos());
-        let dir = std::env::temp_dir().join(format!(
-            "sparta-treetest-{tag}-{}-{nanos}-{}",
-            std::process::id(),
-            N.fetch_add(1, Ordering::Relaxed)
-        ));
-        std::fs::create_dir_all(&dir).expect("create temp dir");
-        let d = TempDir(dir);
-        d.write("tree.yaml", TREE);
-        d.write("hang.yaml", HANG);
-        d.write("loop.yaml", LOOP);
-        d
-    }
-
-    fn write(&self, name: &str, text: &str) -> PathBuf {
-        let p = self.0.join(name);
-        std::fs::write(&p, text).expect("write file");
-        p
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
 
 /// Three leaves in a row. At dt = 0.1 s: `work` succeeds at tick 1, `slow` (0.3 s) starts at
 /// tick 1 and succeeds at tick 4, where `finish` runs: 4 ticks, `slow` ticked 4 times.
@@ -139,7 +116,7 @@ fn assert_passed(r: &TestResult) {
 
 #[test]
 fn a_passing_test_passes() {
-    let dir = TempDir::new("pass");
+    let dir = fixture_dir("pass");
     let rs = run(
         &dir,
         "tree: tree.yaml
@@ -160,7 +137,7 @@ tests:
 
 #[test]
 fn wrong_expectations_fail_naming_what_differed() {
-    let dir = TempDir::new("fail");
+    let dir = fixture_dir("fail");
     let rs = run(
         &dir,
         "tree: tree.yaml
@@ -217,7 +194,7 @@ tests:
 
 #[test]
 fn returns_running_for_some_ticks_then_a_status() {
-    let dir = TempDir::new("script");
+    let dir = fixture_dir("script");
     let rs = run(
         &dir,
         "tree: tree.yaml
@@ -247,7 +224,7 @@ tests:
 
 #[test]
 fn when_substitution_answers_by_expression() {
-    let dir = TempDir::new("when");
+    let dir = fixture_dir("when");
     let rs = run(
         &dir,
         "tree: tree.yaml
@@ -273,7 +250,7 @@ tests:
 /// loop going, failure ends it.
 #[test]
 fn a_substituted_while_condition_keeps_its_meaning() {
-    let dir = TempDir::new("guard");
+    let dir = fixture_dir("guard");
     let rs = loaded(
         &dir,
         "l.test.yaml",
@@ -297,7 +274,7 @@ tests:
 
 #[test]
 fn a_pattern_matching_no_leaf_is_a_load_error_with_a_position() {
-    let dir = TempDir::new("nomatch");
+    let dir = fixture_dir("nomatch");
     let ds = refused(
         &dir,
         "t.test.yaml",
@@ -337,7 +314,7 @@ tests:
 
 #[test]
 fn a_substitute_keeps_its_leafs_ports() {
-    let dir = TempDir::new("ports");
+    let dir = fixture_dir("ports");
     let ds = refused(
         &dir,
         "t.test.yaml",
@@ -386,7 +363,7 @@ tests:
 
 #[test]
 fn a_test_without_expect_is_refused() {
-    let dir = TempDir::new("noexpect");
+    let dir = fixture_dir("noexpect");
     let ds = refused(
         &dir,
         "t.test.yaml",
@@ -402,7 +379,7 @@ tests:
 
 #[test]
 fn unknown_keys_are_refused_with_a_suggestion() {
-    let dir = TempDir::new("keys");
+    let dir = fixture_dir("keys");
     for (text, line, col, key, near) in [
         ("tree: tree.yaml\ntest:\n  - name: a\n    expect: { status: success }\n", 2, 1, "test", "tests"),
         (
@@ -429,7 +406,7 @@ fn unknown_keys_are_refused_with_a_suggestion() {
 
 #[test]
 fn a_tree_that_does_not_pass_check_is_refused() {
-    let dir = TempDir::new("badtree");
+    let dir = fixture_dir("badtree");
     dir.write("bad.yaml", "trees:\n  main:\n    action: incremnt\n    with: { key: n }\n");
     let ds = refused(
         &dir,
@@ -467,7 +444,7 @@ fn last_line(s: &str) -> &str {
 
 #[test]
 fn binary_sparta_test_counts_and_exit_codes() {
-    let dir = TempDir::new("bin");
+    let dir = fixture_dir("bin");
     let good = dir.write(
         "good.test.yaml",
         "tree: tree.yaml\ntests:\n  - name: a\n    expect: { status: success }\n  - name: b\n    expect: { ticks: 4 }\n",

@@ -8,46 +8,18 @@
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use sparta_drivers::World;
 use sparta_drivers::geometry::{P2, Shape};
 use sparta_engine::profile_file;
 use sparta_engine::world_file::{LoadedWorld, load_world};
 
+mod support;
+use support::TempDir;
+
 // ---------------------------------------------------------------------------------------------
 // Helpers
 // ---------------------------------------------------------------------------------------------
-
-/// A fresh directory under the system temp dir, removed when dropped.
-struct TempDir(PathBuf);
-
-impl TempDir {
-    fn new(tag: &str) -> Self {
-        static N: AtomicUsize = AtomicUsize::new(0);
-        let nanos =
-            std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos());
-        let dir = std::env::temp_dir().join(format!(
-            "sparta-worlds-{tag}-{}-{nanos}-{}",
-            std::process::id(),
-            N.fetch_add(1, Ordering::Relaxed)
-        ));
-        std::fs::create_dir_all(&dir).expect("create temp dir");
-        TempDir(dir)
-    }
-
-    fn write(&self, name: &str, text: &str) -> PathBuf {
-        let p = self.0.join(name);
-        std::fs::write(&p, text).expect("write input");
-        p
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
 
 fn sparta(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_sparta")).args(args).output().expect("run sparta")
@@ -404,7 +376,7 @@ fn missing_bounds_and_missing_robot() {
 #[test]
 fn bad_input_json_is_one_object_with_the_errors() {
     let dir = TempDir::new("json");
-    let p = dir.write("world.yaml", &edit("speed: 0.3", "speed: 0.9"));
+    let p = dir.write("world.yaml", edit("speed: 0.3", "speed: 0.9"));
     let out = sparta(&["world", "check", p.to_str().unwrap(), "--json"]);
     assert_eq!(out.status.code(), Some(2));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
@@ -480,14 +452,14 @@ fn a_profile_file_overrides_fields_and_says_where() {
         "  profile: sparta\n",
         "  profile: wide.yaml\n  drive: { top_speed_mps: 0.45 }\n  odometry_error: 0.2\n",
     );
-    let wp = dir.write("world.yaml", &world.replace("speed: 0.3", "speed: 0.35"));
+    let wp = dir.write("world.yaml", world.replace("speed: 0.3", "speed: 0.35"));
     let lw = load_world(&wp).unwrap_or_else(|ds| panic!("{}", ds[0].headline()));
     assert_eq!(lw.profile.name, "wide");
     assert_eq!(lw.profile.drive.wheel_base_m, 0.55);
     assert_eq!(lw.profile.drive.top_speed_mps, 0.45);
     assert_eq!(lw.profile.odometry.error_fraction, 0.2);
     // v_obs 0.4 from the profile file now refuses a moving obstacle at 0.45 m/s.
-    let wp = dir.write("fast.yaml", &world.replace("speed: 0.3", "speed: 0.45"));
+    let wp = dir.write("fast.yaml", world.replace("speed: 0.3", "speed: 0.45"));
     let ds = load_world(&wp).unwrap_err();
     assert!(ds[0].message.contains("v_obs of 0.4"), "{}", ds[0].headline());
 }

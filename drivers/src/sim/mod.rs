@@ -1,6 +1,7 @@
 //! The simulator: a 2-D world with a differential-drive robot, sonar, infrared, bumpers, a pan
 //! unit, a camera and odometry, all behind the [`crate::hal`] traits.
 
+pub mod bench_world;
 pub mod camera;
 pub mod infrared;
 pub mod kinematics;
