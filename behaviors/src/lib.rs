@@ -8,6 +8,7 @@
 // `!(x > 0.0)` is how the models say "not a positive number, NaN included".
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod ans;
 pub mod blackboard;
 pub mod fusion;
 pub mod leaf;

@@ -163,3 +163,20 @@ pub fn fusion_us_per_scan(method: sparta_behaviors::fusion::Method, samples: usi
     let mut builder = sparta_behaviors::fusion::MapBuilder::new(method, grid, models);
     median_ns(samples.max(3), 20, || builder.integrate(&scan)) / 1000.0
 }
+
+/// Median microseconds of one WODF (eq. 4.11) with R_s = 1.5 m over the fusion benchmark's
+/// 10 × 8 m, 5 cm map after one fused scan, through the precomputed kernel.
+pub fn wodf_us(samples: usize) -> f64 {
+    use sparta_behaviors::ans::WodfKernel;
+    let (grid, scan, models) = sparta_behaviors::fusion::bench_scan();
+    let mut builder =
+        sparta_behaviors::fusion::MapBuilder::new(sparta_behaviors::fusion::Method::UtIr, grid, models);
+    builder.integrate(&scan);
+    let map = builder.map();
+    let kernel = WodfKernel::new(1.5, map.resolution);
+    let m = sparta_drivers::geometry::P2::new(3.6, 3.2);
+    let mut sink = 0.0;
+    let us = median_ns(samples.max(3), 200, || sink += kernel.wodf(&map, m, 0.5)) / 1000.0;
+    std::hint::black_box(sink);
+    us
+}

@@ -212,6 +212,7 @@ fn main() -> ExitCode {
             let r = bench::run(samples.max(3));
             let sim = bench::sim_realtime_factor(20.0);
             let fusion = bench::fusion_us_per_scan(sparta_behaviors::fusion::Method::UtIr, samples.max(3));
+            let wodf = bench::wodf_us(samples.max(3));
             if json {
                 out!(
                     "{}",
@@ -221,6 +222,7 @@ fn main() -> ExitCode {
                         "dyn_leaf_tick_ns_per_node": r.dyn_leaf_tick_ns_per_node,
                     "sim_realtime_factor": sim.0,
                     "fusion_us_per_scan": fusion,
+                    "wodf_us": wodf,
                     "sim_bench_sim_time_s": sim.1,
                     "sim_bench_cycles": sim.2,
                     "sim_bench_contacts": sim.3,
@@ -244,6 +246,7 @@ fn main() -> ExitCode {
                     r.dyn_leaf_tick_ns_per_node
                 );
                 out!("fusion_us_per_scan      {:9.1}  (8 sonar + 8 IR into a 10 × 8 m grid, ut-ir)", fusion);
+                out!("wodf_us                 {:9.2}  (eq. 4.11, R_s = 1.5 m, 5 cm cells)", wodf);
                 out!(
                     "sim_realtime_factor     {:9.1}  (20 m drive, all 8 sonars + 8 IR every cycle: {:.1} s simulated, {} cycles, {} contacts)",
                     sim.0,
