@@ -237,3 +237,26 @@ robot:\n  profile: sparta\n  start: { x: 2.0, y: 4.0, heading_deg: 0 }\n";
     assert!(early > 0.5, "the person reads as occupied at first: {early}");
     assert!(late < 0.5, "the cells clear once the person has gone: {late}");
 }
+
+/// `assess` after `sense` and `fuse`: the WODF lies in [0, 1], μ of the full ring is the
+/// hand-computed 0.2556 s, and the braking-aware speed is within [0, v_top] and no faster than
+/// the seed law for the same γ_s (Prop. 4.1: γ_s/μ − V_obs).
+#[test]
+fn assess_writes_wodf_cycle_time_and_a_safe_speed() {
+    let program = tree_from(
+        "trees:\n  main:\n    sequence:\n      - action: sense\n      - action: fuse\n        with: { extent_m: 12.0 }\n      - action: assess\n",
+    );
+    let w = workspace_1();
+    let mut got = (f64::NAN, f64::NAN, f64::NAN, f64::NAN);
+    run(program, w.world, w.profile, &opts(0), |m, _| {
+        let f = |k: &str| m.blackboard().get_by_name(k).and_then(|v| v.as_f64()).unwrap_or(f64::NAN);
+        got = (f("wodf"), f("mu_s"), f("v_max_mps"), f("nearest_range_m"));
+    })
+    .expect("runs");
+    let (g, mu, v, nearest) = got;
+    assert!((0.0..=1.0).contains(&g), "wodf {g}");
+    assert!((mu - 0.2556).abs() < 1e-12, "mu {mu}");
+    assert!((0.0..=0.85).contains(&v), "v {v}");
+    let seed = (1.5f64.min(nearest) / mu - 0.5).clamp(0.0, 0.85);
+    assert!(v <= seed + 1e-12, "braking {v} > seed {seed}");
+}

@@ -4,6 +4,7 @@
 //! [`motion`] the drive-base leaves. Sensing, fusion, navigation, calibration and docking leaves
 //! join as their algorithms land.
 
+pub mod assess;
 pub mod core;
 pub mod motion;
 pub mod sensing;
@@ -21,7 +22,9 @@ pub const PROVIDED_KEYS: &[KeySpec] = &[
 
 /// Register every core leaf into `registry`.
 pub fn register_core(registry: &mut Registry) {
-    for spec in core::specs().into_iter().chain(motion::specs()).chain(sensing::specs()) {
+    for spec in
+        core::specs().into_iter().chain(motion::specs()).chain(sensing::specs()).chain(assess::specs())
+    {
         registry.register(spec);
     }
     for key in PROVIDED_KEYS {

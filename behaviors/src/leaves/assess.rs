@@ -1,0 +1,134 @@
+//! The assessment leaf of the Adaptive Navigation Strategy: how cluttered the way ahead is
+//! (WODF, eq. 4.11), what the chosen sensing costs (μ, eq. 4.2) and how fast the robot may go
+//! (Prop. 4.1, or the braking-aware law).
+
+use crate::ans::{SensorConfig, SpeedLaw, WodfKernel, cycle_time, gamma_s};
+use crate::blackboard::{Key, Value, ValueType};
+use crate::leaf::{Args, Input, KeySpec, Leaf, LeafKind, LeafSpec, Literal, ParamDir, ParamSpec, TickCtx};
+use crate::status::Status;
+
+/// The specs of the assessment leaves.
+pub fn specs() -> Vec<LeafSpec> {
+    vec![LeafSpec {
+        name: "assess",
+        kind: LeafKind::Action,
+        doc: "From the navigation map `fuse` builds and the last scan's nearest echo, writes the \
+              WODF ahead of the robot (eq. 4.11 over radius `radius_m`), the SID cycle time μ of \
+              the sensing in `sonar_mask`/`ir_mask` (eq. 4.2) and the safe speed for `law` \
+              (`braking`, the default, or `seed`: Prop. 4.1). Succeeds; fails without a map.",
+        params: &const {
+            [
+                ParamSpec {
+                    name: "radius_m",
+                    dir: ParamDir::In,
+                    ty: ValueType::Float,
+                    unit: "m",
+                    default: Some(Literal::Float(1.5)),
+                    doc: "R_s: the disc the WODF averages over",
+                },
+                ParamSpec {
+                    name: "sonar_mask",
+                    dir: ParamDir::In,
+                    ty: ValueType::Int,
+                    unit: "",
+                    default: Some(Literal::Int(0xFF)),
+                    doc: "sonars the cycle fires (Φ)",
+                },
+                ParamSpec {
+                    name: "ir_mask",
+                    dir: ParamDir::In,
+                    ty: ValueType::Int,
+                    unit: "",
+                    default: Some(Literal::Int(0xFF)),
+                    doc: "infrared detectors the cycle fires",
+                },
+                ParamSpec {
+                    name: "law",
+                    dir: ParamDir::In,
+                    ty: ValueType::Text,
+                    unit: "",
+                    default: Some(Literal::Text("braking")),
+                    doc: "speed law: `braking` or `seed`",
+                },
+            ]
+        },
+        reads: &[KeySpec { name: "nearest_range_m", ty: ValueType::Float, doc: "written by `sense`" }],
+        writes: &[
+            KeySpec { name: "wodf", ty: ValueType::Float, doc: "weighted obstacle density ahead, 0–1" },
+            KeySpec { name: "mu_s", ty: ValueType::Float, doc: "SID cycle time of the sensing, s" },
+            KeySpec { name: "v_max_mps", ty: ValueType::Float, doc: "safe speed, m/s" },
+        ],
+        factory: |args: &Args| {
+            let law = match args.literal("law")? {
+                Value::Text(t) => SpeedLaw::from_name(&t)
+                    .ok_or_else(|| format!("unknown speed law `{t}` (braking or seed)"))?,
+                _ => return Err("`law` must be text".into()),
+            };
+            Ok(Box::new(Assess {
+                radius: args.input("radius_m")?,
+                sonar_mask: args.input("sonar_mask")?,
+                ir_mask: args.input("ir_mask")?,
+                law,
+                nearest: args.fixed_key("nearest_range_m")?,
+                keys: [args.fixed_key("wodf")?, args.fixed_key("mu_s")?, args.fixed_key("v_max_mps")?],
+                kernel: None,
+            }))
+        },
+    }]
+}
+
+struct Assess {
+    radius: Input,
+    sonar_mask: Input,
+    ir_mask: Input,
+    law: SpeedLaw,
+    nearest: Key,
+    keys: [Key; 3],
+    kernel: Option<WodfKernel>,
+}
+
+impl Leaf for Assess {
+    fn tick(&mut self, ctx: &mut TickCtx<'_>) -> Status {
+        let mask = |i: &Input, ctx: &TickCtx<'_>| {
+            i.get(ctx.bb).and_then(Value::as_i64).and_then(|m| u32::try_from(m).ok())
+        };
+        let (Some(r_s), Some(sonar_mask), Some(ir_mask)) = (
+            self.radius.f64(ctx.bb).filter(|r| *r > 0.0),
+            mask(&self.sonar_mask, ctx),
+            mask(&self.ir_mask, ctx),
+        ) else {
+            ctx.say("`radius_m` must be > 0 and the masks whole numbers ≥ 0");
+            return Status::Failure;
+        };
+        let nearest = ctx.bb.get(self.nearest).and_then(Value::as_f64);
+        let Some(map) = ctx.shared.map.as_ref().map(|b| b.map()) else {
+            ctx.say("no navigation map: run `sense` and `fuse` first");
+            return Status::Failure;
+        };
+        let Some(robot) = ctx.robot() else { return Status::Failure };
+        let pose = match robot.drive().odometry() {
+            Ok(o) => o.pose,
+            Err(e) => {
+                ctx.say(e.to_string());
+                return Status::Failure;
+            }
+        };
+        let profile = robot.profile().clone();
+        let kernel = WodfKernel::cached(&mut self.kernel, r_s, map.resolution);
+        let m = sparta_drivers::geometry::P2::from(pose.translation.vector);
+        let g = kernel.wodf(&map, m, pose.rotation.angle());
+        let mu = cycle_time(&profile, &SensorConfig { sonar_mask, ir_mask, camera: false });
+        let gamma = gamma_s(r_s, nearest.unwrap_or(profile.sonar.max_range_m));
+        let v = self.law.speed(
+            gamma,
+            mu,
+            profile.v_obs_mps,
+            profile.drive.max_decel_mps2,
+            profile.drive.top_speed_mps,
+        );
+        for (k, x) in self.keys.iter().zip([g, mu, v]) {
+            ctx.bb.set(*k, Value::Float(x));
+        }
+        Status::Success
+    }
+}
