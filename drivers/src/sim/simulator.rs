@@ -220,13 +220,6 @@ impl Sim {
         self.stats.top_speed_mps = self.stats.top_speed_mps.max(motion.v.abs());
     }
 
-    /// Where sensor `angle` (on the turntable) sits and looks, in the world frame.
-    fn mount(&self, angle: f64, ring_radius: f64) -> (P2, f64) {
-        let heading = self.pose.rotation.angle() + self.pan + angle;
-        let centre = P2::from(self.pose.translation.vector);
-        (centre + V2::new(heading.cos(), heading.sin()) * ring_radius, heading)
-    }
-
     /// The camera's pose in the world (on the turntable axis, looking along the pan angle).
     pub fn camera_pose(&self) -> Isometry2<f64> {
         Isometry2::new(self.pose.translation.vector, self.pose.rotation.angle() + self.pan)
@@ -269,7 +262,7 @@ impl SonarRing for Sim {
                 out.push(Echo::NotFired);
                 continue;
             }
-            let (origin, heading) = self.mount(self.profile.sonar_angle(i), self.profile.sonar.ring_radius_m);
+            let (origin, heading) = self.profile.sonar_mount(&self.pose, self.pan, i);
             out.push(super::sonar::sonar_range(
                 &self.scene,
                 origin,
@@ -296,7 +289,7 @@ impl InfraredArray for Sim {
                 out.push(None);
                 continue;
             }
-            let (origin, heading) = self.mount(self.profile.ir_angle(i), self.profile.ir.ring_radius_m);
+            let (origin, heading) = self.profile.ir_mount(&self.pose, self.pan, i);
             out.push(Some(super::infrared::ir_detect(&self.scene, origin, heading, &self.profile.ir)));
             self.usage.ir += 1;
         }
