@@ -6,14 +6,10 @@
 //! is printed (`cargo test -- --nocapture` shows it).
 
 use std::path::Path;
-use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 mod support;
-use support::TempDir;
-
-/// Generous limit after which a run counts as hung.
-const HANG_GUARD: Duration = Duration::from_secs(20);
+use support::{HANG_GUARD, TempDir, check_guarded};
 
 struct Outcome {
     code: Option<i32>,
@@ -27,37 +23,11 @@ impl Outcome {
     }
 }
 
-/// Run `sparta check path` with the hang guard. Stderr goes to a file so a large report can
-/// never fill a pipe and stall the child.
+/// Run `sparta check path` with the hang guard and print how long it took.
 fn check(dir: &TempDir, case: &str, path: &Path) -> Outcome {
-    let err_path = dir.0.join(format!("{case}.stderr"));
-    let err_file = std::fs::File::create(&err_path).expect("create stderr file");
-    let start = Instant::now();
-    let mut child = Command::new(env!("CARGO_BIN_EXE_sparta"))
-        .arg("check")
-        .arg(path)
-        .env_remove("RUST_BACKTRACE")
-        .env_remove("RUST_LIB_BACKTRACE")
-        .stdin(Stdio::null())
-        .stdout(Stdio::null())
-        .stderr(Stdio::from(err_file))
-        .spawn()
-        .expect("spawn sparta");
-    let status = loop {
-        match child.try_wait().expect("wait for sparta") {
-            Some(status) => break status,
-            None if start.elapsed() > HANG_GUARD => {
-                let _ = child.kill();
-                let _ = child.wait();
-                panic!("{case}: `sparta check` did not finish within {HANG_GUARD:?} (killed)");
-            }
-            None => std::thread::sleep(Duration::from_millis(5)),
-        }
-    };
-    let elapsed = start.elapsed();
-    let stderr = String::from_utf8_lossy(&std::fs::read(&err_path).expect("read stderr")).into_owned();
-    eprintln!("hostile case {case:<22} exit {:?} in {:>8.1} ms", status.code(), elapsed.as_secs_f64() * 1e3);
-    Outcome { code: status.code(), stderr, elapsed }
+    let (code, stderr, elapsed) = check_guarded(path, &dir.0.join(format!("{case}.stderr")));
+    eprintln!("hostile case {case:<22} exit {code:?} in {:>8.1} ms", elapsed.as_secs_f64() * 1e3);
+    Outcome { code, stderr, elapsed }
 }
 
 /// Whether the headline carries a `line:column` after the path.

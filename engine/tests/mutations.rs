@@ -11,18 +11,15 @@
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use sparta_engine::tree::{check_str, load_program, program_from_str};
 
 mod support;
-use support::TempDir;
+use support::{TempDir, check_guarded};
 
 /// How many mutants go through the binary.
 const BINARY_SAMPLE: usize = 30;
-/// Generous limit after which a binary run counts as hung (a hang guard, not a timing test).
-const HANG_GUARD: Duration = Duration::from_secs(20);
 
 /// `trees/` at the workspace root.
 fn trees_dir() -> PathBuf {
@@ -340,37 +337,6 @@ fn no_mutant_of_an_included_file_panics_its_includers() {
     assert!(panics.is_empty(), "{} loads panicked:\n{}", panics.len(), panics.join("\n"));
 }
 
-/// Run `sparta check path` with the hang guard; (exit code, stderr). Stderr goes to a file so a
-/// long report can never fill a pipe and stall the child.
-fn run_check(dir: &Path, path: &Path) -> (Option<i32>, String, Duration) {
-    let err_path = dir.join("stderr.txt");
-    let err_file = std::fs::File::create(&err_path).expect("create stderr file");
-    let start = Instant::now();
-    let mut child = Command::new(env!("CARGO_BIN_EXE_sparta"))
-        .arg("check")
-        .arg(path)
-        .env_remove("RUST_BACKTRACE")
-        .stdin(Stdio::null())
-        .stdout(Stdio::null())
-        .stderr(Stdio::from(err_file))
-        .spawn()
-        .expect("spawn sparta");
-    let status = loop {
-        match child.try_wait().expect("wait for sparta") {
-            Some(s) => break s,
-            None if start.elapsed() > HANG_GUARD => {
-                let _ = child.kill();
-                let _ = child.wait();
-                panic!("`sparta check {}` did not finish within {HANG_GUARD:?} (killed)", path.display());
-            }
-            None => std::thread::sleep(Duration::from_millis(5)),
-        }
-    };
-    let elapsed = start.elapsed();
-    let stderr = String::from_utf8_lossy(&std::fs::read(&err_path).expect("read stderr")).into_owned();
-    (status.code(), stderr, elapsed)
-}
-
 /// A fixed-seed sample of mutants through the real binary: each is written to a fresh temp dir
 /// holding a copy of `lib/`, at its original place relative to `trees/`, so includes resolve.
 /// Exit code 0 or 2, no panic, and the same verdict as the library.
@@ -403,7 +369,7 @@ fn sampled_mutants_through_the_binary() {
         copy_dir(&trees_dir().join("lib"), &dir.0.join("lib"));
         let target = dir.0.join(&f.rel);
         std::fs::write(&target, &m.text).expect("write mutant");
-        let (code, stderr, elapsed) = run_check(&dir.0, &target);
+        let (code, stderr, elapsed) = check_guarded(&target, &dir.0.join("stderr.txt"));
         slowest = slowest.max(elapsed);
         assert!(!stderr.contains("panicked"), "{label}: binary panicked:\n{stderr}");
         match code {

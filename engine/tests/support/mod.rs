@@ -39,3 +39,43 @@ impl Drop for TempDir {
         let _ = std::fs::remove_dir_all(&self.0);
     }
 }
+
+/// Generous limit after which a run of the binary counts as hung (a hang guard, not a timing
+/// assertion).
+pub const HANG_GUARD: std::time::Duration = std::time::Duration::from_secs(20);
+
+/// Run `sparta check path` under [`HANG_GUARD`] (killed and failed on overrun); returns the exit
+/// code, stderr and the time taken. Stderr goes to `stderr_path`, not a pipe, so a long report
+/// can never fill a pipe and stall the child.
+pub fn check_guarded(
+    path: &std::path::Path,
+    stderr_path: &std::path::Path,
+) -> (Option<i32>, String, std::time::Duration) {
+    use std::process::{Command, Stdio};
+    let err_file = std::fs::File::create(stderr_path).expect("create stderr file");
+    let start = std::time::Instant::now();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_sparta"))
+        .arg("check")
+        .arg(path)
+        .env_remove("RUST_BACKTRACE")
+        .env_remove("RUST_LIB_BACKTRACE")
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::from(err_file))
+        .spawn()
+        .expect("spawn sparta");
+    let status = loop {
+        match child.try_wait().expect("wait for sparta") {
+            Some(s) => break s,
+            None if start.elapsed() > HANG_GUARD => {
+                let _ = child.kill();
+                let _ = child.wait();
+                panic!("`sparta check {}` did not finish within {HANG_GUARD:?} (killed)", path.display());
+            }
+            None => std::thread::sleep(std::time::Duration::from_millis(5)),
+        }
+    };
+    let elapsed = start.elapsed();
+    let stderr = String::from_utf8_lossy(&std::fs::read(stderr_path).expect("read stderr")).into_owned();
+    (status.code(), stderr, elapsed)
+}
