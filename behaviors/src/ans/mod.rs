@@ -12,7 +12,7 @@ pub mod speed;
 pub mod switching;
 pub mod timing;
 
-pub use odf::{WodfKernel, critical_odf, odf, wodf};
+pub use odf::{WodfKernel, critical_odf, free_range, odf, wodf};
 pub use speed::{SpeedLaw, braking_speed, gamma_s, seed_speed};
 pub use switching::{BandRule, DeltaRule};
 pub use timing::{Level, SensorConfig, cycle_time, default_levels};

@@ -110,6 +110,28 @@ pub fn critical_odf(grid: &Grid, m: P2, heading: f64, r_s: f64) -> f64 {
     if count == 0 { 0.0 } else { sum / count as f64 }
 }
 
+/// γ_s as the obstacle-free range (eq. 4.13): how far a disc robot of `radius` at `m` can move
+/// along `heading` before it touches a cell whose value is at least `occupied`, capped at `r_s`.
+/// Only cells ahead of m (the critical region of Def. 4.3) and within `radius` of the line of
+/// travel count: an obstacle abeam or behind does not shorten the range. A cell at forward
+/// offset x and lateral offset y is touched after x − √(radius² − y²) (0 if it already overlaps
+/// the robot).
+pub fn free_range(grid: &Grid, m: P2, heading: f64, r_s: f64, radius: f64, occupied: f64) -> f64 {
+    let (hx, hy) = (heading.cos(), heading.sin());
+    let mut best = r_s.max(0.0);
+    for_each_in_disc(grid, m, r_s + radius, |di, dj, g| {
+        if g < occupied {
+            return;
+        }
+        let (dx, dy) = (di as f64 * grid.resolution, dj as f64 * grid.resolution);
+        let (ahead, side) = (dx * hx + dy * hy, -dx * hy + dy * hx);
+        if ahead > 0.0 && side.abs() < radius {
+            best = best.min((ahead - (radius * radius - side * side).sqrt()).max(0.0));
+        }
+    });
+    best
+}
+
 /// One row of the precomputed disc: offsets `di_lo..=di_hi` at row offset `dj`, their unit
 /// directions starting at `start` in [`WodfKernel::units`].
 #[derive(Debug, Clone, PartialEq)]
@@ -262,6 +284,23 @@ mod tests {
 
     fn close(a: f64, b: f64) -> bool {
         (a - b).abs() < 1e-12
+    }
+
+    #[test]
+    fn the_free_range_counts_only_what_the_robot_would_sweep() {
+        // 0.1 m cells, a robot of radius 0.3 m at the centre of cell (20, 20) heading +x.
+        let mut g = Grid::new(P2::new(0.0, 0.0), 0.1, 41, 41, 0.0);
+        let m = g.center(20, 20);
+        let range = |g: &Grid, h: f64| free_range(g, m, h, 1.5, 0.3, 0.65);
+        assert_eq!(range(&g, 0.0), 1.5, "clear: R_s");
+        g.set(12, 20, 1.0); // 0.8 m behind
+        g.set(20, 24, 1.0); // 0.4 m abeam, outside the swept band
+        assert_eq!(range(&g, 0.0), 1.5);
+        g.set(30, 22, 1.0); // 1.0 m ahead, 0.2 m aside: touched after 1.0 − √(0.09 − 0.04)
+        assert!((range(&g, 0.0) - (1.0 - 0.05f64.sqrt())).abs() < 1e-9);
+        g.set(25, 20, 0.7); // 0.5 m dead ahead: after 0.2 m
+        assert!((range(&g, 0.0) - 0.2).abs() < 1e-9);
+        assert!((range(&g, PI) - 0.5).abs() < 1e-9, "the cell behind, heading back");
     }
 
     #[test]

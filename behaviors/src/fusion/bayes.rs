@@ -38,6 +38,15 @@ pub struct LogOddsMap {
 const LATTICE: usize = 72;
 
 impl LogOddsMap {
+    /// Fade every cell's evidence towards unknown by `factor` (0–1: 1 keeps it, 0 forgets it):
+    /// old evidence of a world that changes (a person's trail) gives way unless it is seen again.
+    pub fn fade(&mut self, factor: f64) {
+        let f = factor.clamp(0.0, 1.0);
+        for l in &mut self.log_odds.cells {
+            *l *= f;
+        }
+    }
+
     /// An all-unknown map shaped like `like`, with the default clamps.
     pub fn new(like: &Grid) -> Self {
         Self::with_limits(like, DEFAULT_LOG_ODDS_LIMIT, DEFAULT_EVIDENCE_FLOOR)

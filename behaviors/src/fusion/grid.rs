@@ -96,6 +96,26 @@ impl Grid {
         out
     }
 
+    /// A grid of `factor`× larger cells over the same corner, each the largest value of the
+    /// cells it covers (cells past the edge are left out): the conservative coarse view a planner
+    /// uses. `factor` 0 is treated as 1.
+    pub fn coarsened_max(&self, factor: usize) -> Grid {
+        let f = factor.max(1);
+        let (w, h) = (self.width.div_ceil(f), self.height.div_ceil(f));
+        let mut out = Grid::new(self.origin, self.resolution * f as f64, w, h, f64::MIN);
+        for j in 0..self.height {
+            let row = &self.cells[j * self.width..(j + 1) * self.width];
+            let out_row = &mut out.cells[(j / f) * w..(j / f + 1) * w];
+            for (i, &v) in row.iter().enumerate() {
+                let o = &mut out_row[i / f];
+                if v > *o {
+                    *o = v;
+                }
+            }
+        }
+        out
+    }
+
     /// The range of cells (inclusive-exclusive, clamped to the grid) whose centres may lie within
     /// `radius` of `p`: the window to visit for a sensor of that range.
     pub fn window(&self, p: P2, radius: f64) -> (std::ops::Range<usize>, std::ops::Range<usize>) {
@@ -115,6 +135,17 @@ impl Grid {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn coarsening_keeps_the_largest_value() {
+        let mut g = Grid::new(P2::new(1.0, 2.0), 0.05, 5, 3, 0.1);
+        g.set(4, 2, 0.9);
+        g.set(1, 0, 0.7);
+        let c = g.coarsened_max(2);
+        assert_eq!((c.width, c.height, c.resolution, c.origin), (3, 2, 0.1, P2::new(1.0, 2.0)));
+        assert_eq!(c.cells, vec![0.7, 0.1, 0.1, 0.1, 0.1, 0.9]);
+        assert_eq!(g.coarsened_max(0), g);
+    }
 
     #[test]
     fn world_and_cells_round_trip() {

@@ -141,6 +141,16 @@ impl MapBuilder {
         }
     }
 
+    /// Fade the evidence gathered so far towards unknown by `factor` per call (0–1; see
+    /// [`LogOddsMap::fade`]). The log-odds methods (`sonar`, `ut-ir`, `bayes`) fade; Elfes's
+    /// two-map combination and HIMM's certainty counts are left as they are.
+    pub fn fade(&mut self, factor: f64) {
+        match &mut self.state {
+            State::Sonar { acc, .. } | State::UtIr { acc, .. } | State::Bayes { acc, .. } => acc.fade(factor),
+            State::Elfes(_) | State::Himm(_) => {}
+        }
+    }
+
     /// The map so far: values in [0, 1], 0.5 unknown (HIMM has no unknown: count / 15).
     pub fn map(&self) -> Grid {
         match &self.state {

@@ -35,6 +35,23 @@ impl CostMap {
         Self { grid: map.like(0.0), clearance, inflation }
     }
 
+    /// Keep `extra` metres more away from the point `p` (an obstacle that moves: in the time the
+    /// robot needs to react it may come that much closer): every cell's clearance becomes at most
+    /// its distance to `p` less `extra`.
+    pub fn keep_away(&mut self, p: P2, extra: f64) {
+        let g = &self.grid;
+        let (is, js) = g.window(p, self.inflation + extra + g.resolution);
+        for j in js {
+            for i in is.clone() {
+                let k = g.index(i, j);
+                let d = (g.center(i, j) - p).norm() - extra;
+                if d < self.clearance[k] {
+                    self.clearance[k] = d.max(0.0);
+                }
+            }
+        }
+    }
+
     /// Whether the robot's centre may stand in cell `k`.
     #[inline]
     pub fn free(&self, k: usize) -> bool {
@@ -134,6 +151,17 @@ mod tests {
         assert!((c.clearance[5] - 0.5).abs() < 1e-12);
         assert!(!c.free(2) && c.free(3), "inflation 0.25 m forbids cells within 2.5 cells");
         assert!(c.cost(9) < c.cost(3));
+    }
+
+    #[test]
+    fn a_mover_is_given_a_wider_berth() {
+        let g = Grid::new(P2::new(0.0, 0.0), 0.1, 30, 30, 0.0);
+        let mut c = CostMap::new(&g, None, 0.5);
+        assert!(c.free(g.index(15, 21)));
+        c.keep_away(P2::new(1.55, 1.55), 0.4);
+        // 0.6 m from the mover: beyond 0.5 of inflation, within 0.5 + 0.4.
+        assert!(!c.free(g.index(15, 21)) && c.free(g.index(15, 25)));
+        assert!((c.clearance[g.index(15, 25)] - 0.6).abs() < 1e-9);
     }
 
     #[test]

@@ -3,8 +3,11 @@
 
 pub mod astar;
 pub mod costmap;
+pub mod localize;
+pub mod prior;
 pub mod pursuit;
 
 pub use astar::plan;
 pub use costmap::CostMap;
+pub use prior::PriorMap;
 pub use pursuit::{lookahead_point, steer};

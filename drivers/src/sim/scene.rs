@@ -29,6 +29,11 @@ impl Scene {
         Self { walls: world.walls(), shapes }
     }
 
+    /// A scene of `walls` and fixed `shapes` (a prior map: nothing moves).
+    pub fn from_parts(walls: Polygon, shapes: Vec<Shape>) -> Self {
+        Self { walls, shapes }
+    }
+
     /// Move the moving obstacles (the last shapes of a scene made by [`Scene::at`]) to time `t`,
     /// leaving the static ones as they are.
     pub fn move_to(&mut self, world: &World, t: f64) {

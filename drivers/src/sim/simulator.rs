@@ -123,6 +123,16 @@ impl Sim {
         self.pose
     }
 
+    /// The robot's own (dead-reckoned) pose estimate.
+    pub fn estimated_pose(&self) -> Isometry2<f64> {
+        self.estimate.pose()
+    }
+
+    /// The robot's true forward speed, m/s.
+    pub fn speed(&self) -> f64 {
+        self.motion.v
+    }
+
     /// The world being simulated.
     pub fn world(&self) -> &World {
         &self.world
