@@ -37,7 +37,7 @@ fn workspace_1() -> LoadedWorld {
 }
 
 fn opts(seed: u64) -> RunOptions {
-    RunOptions { seed, max_time_s: 600.0, realtime: false }
+    RunOptions::new(seed, 600.0)
 }
 
 /// One tick as seen from outside: simulated time, true pose (x, y, θ), contacts so far.

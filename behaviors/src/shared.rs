@@ -1,7 +1,14 @@
 //! What leaves share besides blackboard values: sensor scans and maps, too large and too
 //! structured for the blackboard. One per mission; leaves reach it through `TickCtx::shared`.
 
-use crate::fusion::{MapBuilder, Scan};
+use nalgebra::Isometry2;
+
+use crate::ans::SpeedLaw;
+use sparta_drivers::Echo;
+use sparta_drivers::geometry::{P2, V2};
+
+use crate::fusion::{Grid, MapBuilder, Scan, SensorModels};
+use crate::nav::PriorMap;
 
 /// Mission-wide state the sensing and mapping leaves hand to each other.
 #[derive(Default)]
@@ -14,4 +21,146 @@ pub struct Shared {
     pub scans_fused: u64,
     /// The navigation map `fuse` builds.
     pub map: Option<MapBuilder>,
+    /// What the robot knows before it moves (the world file), set by whoever starts the mission.
+    pub prior: Option<PriorMap>,
+    /// The speed law the last `assess` applied (reported in the run summary).
+    pub speed_law: Option<SpeedLaw>,
+    /// The correction `localize` has found for dead reckoning: the pose estimate is
+    /// `pose_correction * odometry` (identity without `localize`).
+    pub pose_correction: Isometry2<f64>,
+    nav: Option<NavView>,
+    /// Points of recent echo arcs the prior map does not explain (unknown or moving obstacles),
+    /// with the scan number that heard them.
+    unmapped: Vec<(P2, u64)>,
+}
+
+/// How many fused scans an unexplained echo is remembered.
+const UNMAPPED_MEMORY_SCANS: u64 = 4;
+/// An echo arc passing this close to a prior obstacle or wall is explained by it, metres.
+const EXPLAINED_WITHIN_M: f64 = 0.15;
+
+/// The fused map with the prior burnt in, cached per fused scan.
+struct NavView {
+    scans_fused: u64,
+    prior: Grid,
+    grid: Grid,
+}
+
+/// Cells within this of 0.5 carry no evidence worth the name: never seen, or faded.
+const UNSEEN: f64 = 0.05;
+
+impl Shared {
+    /// The pose estimate for an odometry pose: dead reckoning, corrected by what `localize` found.
+    pub fn pose(&self, odometry: &Isometry2<f64>) -> Isometry2<f64> {
+        self.pose_correction * odometry
+    }
+
+    /// The map the robot navigates on: the fused map, with every cell the prior map marks (a
+    /// known obstacle, or beyond the walls) at 1, every cell without evidence (never seen, or
+    /// faded: within 0.05 of 0.5) at the prior's value (0 for open floor) — so that density and planning see known clutter before the
+    /// sensors do, and unseen floor does not count as half an obstacle — and where the
+    /// latest scan's echoes came from at 1. `None` before the first fuse. Recomputed only when a scan was
+    /// fused since the last call.
+    pub fn nav_map(&mut self) -> Option<&Grid> {
+        let map = self.map.as_ref()?;
+        let stale = self.nav.as_ref().is_none_or(|v| v.scans_fused != self.scans_fused);
+        if stale {
+            let fused = map.map();
+            let prior = match self.nav.take() {
+                Some(v) if v.prior.width == fused.width && v.prior.origin == fused.origin => v.prior,
+                _ => match &self.prior {
+                    Some(p) => p.rasterize(&fused),
+                    None => fused.like(0.0),
+                },
+            };
+            if let Some(scan) = &self.scan {
+                let stamp = self.scans_fused;
+                self.unmapped.retain(|(_, seen)| stamp.saturating_sub(*seen) < UNMAPPED_MEMORY_SCANS);
+                for arc in echo_arcs(scan, map.models(), fused.resolution) {
+                    if !arc.iter().any(|&p| near_prior_obstacle(&prior, p, EXPLAINED_WITHIN_M)) {
+                        self.unmapped.extend(arc.iter().map(|&p| (p, stamp)));
+                    }
+                }
+            }
+            let mut grid = fused;
+            for (g, &q) in grid.cells.iter_mut().zip(&prior.cells) {
+                if q >= 0.5 {
+                    *g = 1.0;
+                } else if (*g - 0.5).abs() < UNSEEN {
+                    *g = q;
+                }
+            }
+            if let Some(scan) = &self.scan {
+                for p in echo_points(scan, map.models()) {
+                    if let Some((i, j)) = grid.cell_of(p) {
+                        grid.set(i, j, 1.0);
+                    }
+                }
+            }
+            self.nav = Some(NavView { scans_fused: self.scans_fused, prior, grid });
+        }
+        self.nav.as_ref().map(|v| &v.grid)
+    }
+
+    /// The navigation map as last built by [`Shared::nav_map`], without refreshing it (for logs
+    /// and plots).
+    pub fn last_nav_map(&self) -> Option<&Grid> {
+        self.nav.as_ref().map(|v| &v.grid)
+    }
+
+    /// Points on the arcs of the last few scans' echoes that no wall or known obstacle of the
+    /// prior map explains: unknown obstacles, and anything that moves (people, carts) — for a
+    /// planner to give a wider berth. Refreshed with [`Shared::nav_map`].
+    pub fn unmapped_echoes(&self) -> impl Iterator<Item = P2> + '_ {
+        self.unmapped.iter().map(|(p, _)| *p)
+    }
+
+    /// [`Shared::nav_map`] and the prior map rasterized on its cells (1 = known obstacle or
+    /// beyond the walls).
+    pub fn nav_and_prior(&mut self) -> Option<(&Grid, &Grid)> {
+        self.nav_map()?;
+        self.nav.as_ref().map(|v| (&v.grid, &v.prior))
+    }
+}
+
+/// Where every sonar echo of `scan` came from (the point on the beam's axis at its range): the
+/// latest readings, marked occupied in the navigation map before fusion has gathered evidence
+/// for them, so that an obstacle that just appeared — a person walking in — counts at once.
+fn echo_points<'a>(scan: &'a Scan, models: &'a SensorModels) -> impl Iterator<Item = P2> + 'a {
+    scan.sonar.iter().filter_map(move |r| match r.echo {
+        Echo::Range(d) if d < models.sonar_max_range => {
+            Some(r.origin + V2::new(r.heading.cos(), r.heading.sin()) * d)
+        }
+        _ => None,
+    })
+}
+
+/// The arc of every sonar echo of `scan` at its range across the beam (ZONE1 of SPEC §2), as
+/// points about `step` apart: somewhere on it is what echoed.
+fn echo_arcs(scan: &Scan, models: &SensorModels, step: f64) -> Vec<Vec<P2>> {
+    let half = models.sonar_half_angle;
+    scan.sonar
+        .iter()
+        .filter_map(|r| match r.echo {
+            Echo::Range(d) if d < models.sonar_max_range => {
+                let n = ((2.0 * half * d) / step).ceil().max(1.0) as usize;
+                Some(
+                    (0..=n)
+                        .map(|k| {
+                            let a = r.heading - half + 2.0 * half * k as f64 / n as f64;
+                            r.origin + V2::new(a.cos(), a.sin()) * d
+                        })
+                        .collect(),
+                )
+            }
+            _ => None,
+        })
+        .collect()
+}
+
+/// Whether a cell of `prior` within `radius` of `p` is a known obstacle or beyond the walls.
+fn near_prior_obstacle(prior: &Grid, p: P2, radius: f64) -> bool {
+    let (is, js) = prior.window(p, radius);
+    js.into_iter()
+        .any(|j| is.clone().any(|i| prior.get(i, j) >= 0.5 && (prior.center(i, j) - p).norm() <= radius))
 }

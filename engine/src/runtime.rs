@@ -179,6 +179,11 @@ impl Mission {
         &self.shared
     }
 
+    /// Shared state, for whoever starts the mission to hand it the prior map.
+    pub fn shared_mut(&mut self) -> &mut sparta_behaviors::Shared {
+        &mut self.shared
+    }
+
     /// The last tick's trace.
     pub fn trace(&self) -> &Trace {
         &self.trace

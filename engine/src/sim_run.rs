@@ -1,6 +1,7 @@
 //! Running a mission tree on the simulator: the SID loop with simulated time.
 //!
-//! Each cycle: the loop publishes the provided keys (`robot_pose`, `bumper`, `time_s`), ticks the
+//! Each cycle: the loop publishes the provided keys (`robot_pose`, `bumper`, `time_s`, `cycle_s`,
+//! `goal_pose`), ticks the
 //! tree once with the simulated robot attached, then ends the cycle — the simulator advances by
 //! the cycle's μ (the sensors the tree fired, plus decision and ODF time, eq. 4.2) — and feeds
 //! that μ to the next tick as `dt`.
@@ -8,7 +9,8 @@
 use std::sync::Arc;
 use std::time::Instant;
 
-use sparta_behaviors::{Status, Value};
+use sparta_behaviors::nav::PriorMap;
+use sparta_behaviors::{Status, Value, ValueType};
 use sparta_drivers::geometry::wrap_angle;
 use sparta_drivers::sim::Sim;
 use sparta_drivers::{DriveBase, Profile, World};
@@ -24,6 +26,16 @@ pub struct RunOptions {
     pub max_time_s: f64,
     /// Pace the run to the wall clock.
     pub realtime: bool,
+    /// Initial blackboard values that replace the tree's own (by key name), e.g. to pin a
+    /// sensor configuration level for a baseline.
+    pub overrides: Vec<(String, Value)>,
+}
+
+impl RunOptions {
+    /// A run with `seed`, at most `max_time_s` simulated, not paced, no overrides.
+    pub fn new(seed: u64, max_time_s: f64) -> Self {
+        Self { seed, max_time_s, realtime: false, overrides: Vec::new() }
+    }
 }
 
 /// The run summary (FORMATS.md `sparta run --json`).
@@ -44,15 +56,23 @@ pub struct RunReport {
     pub calibrations: u32,
     pub wall_time_s: f64,
     pub seed: u64,
+    /// The speed law the tree's `assess` applied (`braking` or `seed`), if it ran.
+    pub speed_law: Option<&'static str>,
+    /// Why the run did not succeed: the last note of the final tick (a guard's reason, a leaf's
+    /// error), or the time limit.
+    pub reason: Option<String>,
+    /// Whether a `navigate` drive ended in the target zone short of a goal the sensors showed cut
+    /// off (the tree's `goal_blocked`), when the tree has that key.
+    pub goal_blocked: Option<bool>,
 }
 
 /// Publish the keys the tick loop provides, where the tree uses them.
-pub fn publish(mission: &mut Mission, robot: &mut dyn sparta_drivers::Robot, now: f64) {
+pub fn publish(mission: &mut Mission, robot: &mut dyn sparta_drivers::Robot, now: f64, cycle_s: f64) {
     let layout = mission.blackboard().layout().clone();
     if let Some(k) = layout.key("robot_pose")
         && let Ok(o) = robot.drive().odometry()
     {
-        let p = o.pose;
+        let p = mission.shared().pose(&o.pose);
         mission
             .blackboard_mut()
             .set(k, Value::Numbers(vec![p.translation.vector.x, p.translation.vector.y, p.rotation.angle()]));
@@ -65,6 +85,34 @@ pub fn publish(mission: &mut Mission, robot: &mut dyn sparta_drivers::Robot, now
     if let Some(k) = layout.key("time_s") {
         mission.blackboard_mut().set(k, Value::Float(now));
     }
+    if let Some(k) = layout.key("cycle_s") {
+        mission.blackboard_mut().set(k, Value::Float(cycle_s));
+    }
+    if let Some(k) = layout.key("goal_pose")
+        && let Some(goal) = mission.shared().prior.as_ref().and_then(|p| p.goal)
+    {
+        let v = vec![goal.translation.vector.x, goal.translation.vector.y, goal.rotation.angle()];
+        mission.blackboard_mut().set(k, Value::Numbers(v));
+    }
+}
+
+/// Apply `overrides` to the mission's blackboard: each must name a key of the tree, with a value
+/// of its type (an integer is accepted for a number).
+pub fn apply_overrides(mission: &mut Mission, overrides: &[(String, Value)]) -> Result<(), String> {
+    let layout = mission.blackboard().layout().clone();
+    for (name, value) in overrides {
+        let Some(k) = layout.key(name) else {
+            return Err(format!("the tree has no blackboard key `{name}`"));
+        };
+        let want = layout.value_type(k);
+        let value = match (want, value) {
+            (ValueType::Float, Value::Int(i)) => Value::Float(*i as f64),
+            (w, v) if w.accepts(v.value_type()) => v.clone(),
+            (w, v) => return Err(format!("`{name}` is {w} in the tree, not {}", v.value_type())),
+        };
+        mission.blackboard_mut().set(k, value);
+    }
+    Ok(())
 }
 
 /// Run `program` in `world` until the tree finishes or time runs out. `on_tick` sees the mission
@@ -78,11 +126,13 @@ pub fn run(
 ) -> Result<RunReport, String> {
     let wall = Instant::now();
     let mut mission = Mission::new(program)?;
+    apply_overrides(&mut mission, &opts.overrides)?;
+    mission.shared_mut().prior = Some(PriorMap::from_world(&world));
     let mut sim = Sim::new(world, profile, opts.seed);
     let mut dt = 0.0;
     let status = loop {
         let now = sim.time();
-        publish(&mut mission, &mut sim, now);
+        publish(&mut mission, &mut sim, now, dt);
         let status = mission.tick_on(dt, Some(&mut sim));
         on_tick(&mission, &sim);
         if status.is_done() {
@@ -118,6 +168,18 @@ pub fn run(
         None => (None, None),
     };
     let t = sim.time();
+    let reason = match status {
+        Status::Success => None,
+        Status::Failure => Some(
+            mission.trace().notes.last().map_or_else(|| "the tree failed".to_owned(), |(_, n)| n.clone()),
+        ),
+        Status::Running => Some(format!("time limit of {} s reached", opts.max_time_s)),
+    };
+    let goal_blocked = mission
+        .blackboard()
+        .layout()
+        .key("goal_blocked")
+        .map(|k| matches!(mission.blackboard().get(k), Some(Value::Bool(true))));
     Ok(RunReport {
         outcome: match status {
             Status::Success => "success",
@@ -136,5 +198,8 @@ pub fn run(
         calibrations: 0,
         wall_time_s: wall.elapsed().as_secs_f64(),
         seed: opts.seed,
+        speed_law: mission.shared().speed_law.map(|l| l.as_str()),
+        reason,
+        goal_blocked,
     })
 }

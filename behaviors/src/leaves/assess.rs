@@ -2,9 +2,10 @@
 //! (WODF, eq. 4.11), what the chosen sensing costs (μ, eq. 4.2) and how fast the robot may go
 //! (Prop. 4.1, or the braking-aware law).
 
-use crate::ans::{SensorConfig, SpeedLaw, WodfKernel, cycle_time, gamma_s};
+use crate::ans::{SensorConfig, SpeedLaw, WodfKernel, cycle_time, free_range, gamma_s};
 use crate::blackboard::{Key, Value, ValueType};
 use crate::leaf::{Args, Input, KeySpec, Leaf, LeafKind, LeafSpec, Literal, ParamDir, ParamSpec, TickCtx};
+use crate::nav::costmap::OCCUPIED;
 use crate::status::Status;
 
 /// The specs of the assessment leaves.
@@ -12,10 +13,12 @@ pub fn specs() -> Vec<LeafSpec> {
     vec![LeafSpec {
         name: "assess",
         kind: LeafKind::Action,
-        doc: "From the navigation map `fuse` builds and the last scan's nearest echo, writes the \
-              WODF ahead of the robot (eq. 4.11 over radius `radius_m`), the SID cycle time μ of \
-              the sensing in `sonar_mask`/`ir_mask` (eq. 4.2) and the safe speed for `law` \
-              (`braking`, the default, or `seed`: Prop. 4.1). Succeeds; fails without a map.",
+        doc: "From the navigation map (the map `fuse` builds with the prior map burnt in) writes \
+              the WODF ahead of the robot (eq. 4.11 over radius `radius_m`), the free range γ_s \
+              (how far the robot's disc can move straight ahead through the critical region, \
+              Def. 4.3, before it touches an obstacle; at most `radius_m`), the SID cycle time μ of the sensing in \
+              `sonar_mask`/`ir_mask` (eq. 4.2) and the safe speed for `law` (`braking`, the \
+              default, or `seed`: Prop. 4.1, eq. 4.13). Succeeds; fails without a map.",
         params: &const {
             [
                 ParamSpec {
@@ -52,9 +55,10 @@ pub fn specs() -> Vec<LeafSpec> {
                 },
             ]
         },
-        reads: &[KeySpec { name: "nearest_range_m", ty: ValueType::Float, doc: "written by `sense`" }],
+        reads: &[],
         writes: &[
             KeySpec { name: "wodf", ty: ValueType::Float, doc: "weighted obstacle density ahead, 0–1" },
+            KeySpec { name: "gamma_s_m", ty: ValueType::Float, doc: "free range ahead γ_s, m" },
             KeySpec { name: "mu_s", ty: ValueType::Float, doc: "SID cycle time of the sensing, s" },
             KeySpec { name: "v_max_mps", ty: ValueType::Float, doc: "safe speed, m/s" },
         ],
@@ -69,8 +73,12 @@ pub fn specs() -> Vec<LeafSpec> {
                 sonar_mask: args.input("sonar_mask")?,
                 ir_mask: args.input("ir_mask")?,
                 law,
-                nearest: args.fixed_key("nearest_range_m")?,
-                keys: [args.fixed_key("wodf")?, args.fixed_key("mu_s")?, args.fixed_key("v_max_mps")?],
+                keys: [
+                    args.fixed_key("wodf")?,
+                    args.fixed_key("gamma_s_m")?,
+                    args.fixed_key("mu_s")?,
+                    args.fixed_key("v_max_mps")?,
+                ],
                 kernel: None,
             }))
         },
@@ -82,8 +90,7 @@ struct Assess {
     sonar_mask: Input,
     ir_mask: Input,
     law: SpeedLaw,
-    nearest: Key,
-    keys: [Key; 3],
+    keys: [Key; 4],
     kernel: Option<WodfKernel>,
 }
 
@@ -100,11 +107,6 @@ impl Leaf for Assess {
             ctx.say("`radius_m` must be > 0 and the masks whole numbers ≥ 0");
             return Status::Failure;
         };
-        let nearest = ctx.bb.get(self.nearest).and_then(Value::as_f64);
-        let Some(map) = ctx.shared.map.as_ref().map(|b| b.map()) else {
-            ctx.say("no navigation map: run `sense` and `fuse` first");
-            return Status::Failure;
-        };
         let Some(robot) = ctx.robot() else { return Status::Failure };
         let pose = match robot.drive().odometry() {
             Ok(o) => o.pose,
@@ -114,11 +116,19 @@ impl Leaf for Assess {
             }
         };
         let profile = robot.profile().clone();
+        let pose = ctx.shared.pose(&pose);
+        let Some(map) = ctx.shared.nav_map() else {
+            ctx.say("no navigation map: run `sense` and `fuse` first");
+            return Status::Failure;
+        };
         let kernel = WodfKernel::cached(&mut self.kernel, r_s, map.resolution);
         let m = sparta_drivers::geometry::P2::from(pose.translation.vector);
-        let g = kernel.wodf(&map, m, pose.rotation.angle());
+        let g = kernel.wodf(map, m, pose.rotation.angle());
+        // γ_s (eq. 4.13): the free range ahead of the robot's disc in the critical region.
+        let heading = pose.rotation.angle();
+        let ahead = free_range(map, m, heading, r_s, profile.drive.robot_radius_m, OCCUPIED);
         let mu = cycle_time(&profile, &SensorConfig { sonar_mask, ir_mask, camera: false });
-        let gamma = gamma_s(r_s, nearest.unwrap_or(profile.sonar.max_range_m));
+        let gamma = gamma_s(r_s, ahead);
         let v = self.law.speed(
             gamma,
             mu,
@@ -126,7 +136,7 @@ impl Leaf for Assess {
             profile.drive.max_decel_mps2,
             profile.drive.top_speed_mps,
         );
-        for (k, x) in self.keys.iter().zip([g, mu, v]) {
+        for (k, x) in self.keys.iter().zip([g, gamma, mu, v]) {
             ctx.bb.set(*k, Value::Float(x));
         }
         Status::Success

@@ -6,7 +6,10 @@
 
 pub mod assess;
 pub mod core;
+pub mod levels;
+pub mod localize;
 pub mod motion;
+pub mod navigate;
 pub mod sensing;
 
 use crate::blackboard::ValueType;
@@ -18,12 +21,24 @@ pub const PROVIDED_KEYS: &[KeySpec] = &[
     KeySpec { name: "robot_pose", ty: ValueType::Numbers, doc: "dead-reckoned pose [x m, y m, heading rad]" },
     KeySpec { name: "bumper", ty: ValueType::Bool, doc: "a bumper is pressed" },
     KeySpec { name: "time_s", ty: ValueType::Float, doc: "mission time, seconds" },
+    KeySpec { name: "cycle_s", ty: ValueType::Float, doc: "length of the last SID cycle, seconds (μ)" },
+    KeySpec {
+        name: "goal_pose",
+        ty: ValueType::Numbers,
+        doc: "the mission's docking pose [x m, y m, heading rad], from the prior map",
+    },
 ];
 
 /// Register every core leaf into `registry`.
 pub fn register_core(registry: &mut Registry) {
-    for spec in
-        core::specs().into_iter().chain(motion::specs()).chain(sensing::specs()).chain(assess::specs())
+    for spec in core::specs()
+        .into_iter()
+        .chain(motion::specs())
+        .chain(sensing::specs())
+        .chain(assess::specs())
+        .chain(levels::specs())
+        .chain(localize::specs())
+        .chain(navigate::specs())
     {
         registry.register(spec);
     }

@@ -100,6 +100,25 @@ pub fn specs() -> Vec<LeafSpec> {
             factory: |_| Ok(Box::new(Stop)),
         },
         LeafSpec {
+            name: "abort",
+            kind: LeafKind::Action,
+            doc: "Stops the base, puts `reason` in the trace (the run summary reports it) and \
+                  fails: the end of a safety guard.",
+            params: &const {
+                [ParamSpec {
+                    name: "reason",
+                    dir: ParamDir::In,
+                    ty: ValueType::Text,
+                    unit: "",
+                    default: None,
+                    doc: "why the robot stopped",
+                }]
+            },
+            reads: NO_KEYS,
+            writes: NO_KEYS,
+            factory: |args: &Args| Ok(Box::new(Abort { reason: args.input("reason")? })),
+        },
+        LeafSpec {
             name: "bumper_pressed",
             kind: LeafKind::Condition,
             doc: "Holds while a bumper (front or back) is pressed.",
@@ -119,6 +138,26 @@ fn fail(ctx: &mut TickCtx<'_>, e: DriverError) -> Status {
 fn stop(robot: Option<&mut dyn Robot>) {
     if let Some(r) = robot {
         let _ = r.drive().stop();
+    }
+}
+
+struct Abort {
+    reason: Input,
+}
+
+impl Leaf for Abort {
+    fn tick(&mut self, ctx: &mut TickCtx<'_>) -> Status {
+        let reason = match self.reason.get(ctx.bb) {
+            Some(crate::blackboard::Value::Text(t)) => t.clone(),
+            Some(v) => v.to_string(),
+            None => "aborted".to_owned(),
+        };
+        let stopped = ctx.robot.as_deref_mut().map(|r| r.drive().stop());
+        match stopped {
+            Some(Err(e)) => ctx.say(format!("{reason} (and the base did not stop: {e})")),
+            _ => ctx.say(reason),
+        }
+        Status::Failure
     }
 }
 

@@ -2,9 +2,14 @@
 //! world frame of the robot's pose estimate, to the mapping leaves.
 
 use sparta_drivers::Echo;
+use sparta_drivers::geometry::V2;
 
 use crate::blackboard::{Value, ValueType};
-use crate::fusion::Scan;
+use crate::fusion::{Grid, Scan};
+
+/// How far the map reaches beyond the prior map's walls, metres: room for the pose estimate to
+/// drift outside them.
+pub const PRIOR_MARGIN_M: f64 = 3.0;
 use crate::leaf::{Args, Input, KeySpec, Leaf, LeafKind, LeafSpec, Literal, ParamDir, ParamSpec, TickCtx};
 use crate::status::Status;
 
@@ -15,9 +20,11 @@ pub fn specs() -> Vec<LeafSpec> {
             name: "fuse",
             kind: LeafKind::Action,
             doc: "Integrates the latest scan from `sense` into the navigation map with `method` \
-                  (`ut-ir` = Table 3.1, `sonar`, `elfes`, `bayes`, `himm`). The map, `extent_m` \
-                  on a side around where the robot was at the first fuse, accumulates scans so \
-                  that cells a moving obstacle has left clear again. Succeeds; fails without a \
+                  (`ut-ir` = Table 3.1, `sonar`, `elfes`, `bayes`, `himm`). The map covers the \
+                  prior map's walls plus 3 m (or, without a prior map, `extent_m` on a side \
+                  around where the robot was at the first fuse) and accumulates scans, so that \
+                  cells a moving obstacle has left clear again; evidence not seen again fades \
+                  with `half_life_s` (log-odds methods). Succeeds; fails without a \
                   scan or with an unknown method.",
             params: &const {
                 [
@@ -36,6 +43,14 @@ pub fn specs() -> Vec<LeafSpec> {
                         unit: "m",
                         default: Some(Literal::Float(0.05)),
                         doc: "cell side",
+                    },
+                    ParamSpec {
+                        name: "half_life_s",
+                        dir: ParamDir::In,
+                        ty: ValueType::Float,
+                        unit: "s",
+                        default: Some(Literal::Float(4.0)),
+                        doc: "evidence not seen again fades to half in this time; 0 keeps it",
                     },
                     ParamSpec {
                         name: "extent_m",
@@ -62,6 +77,7 @@ pub fn specs() -> Vec<LeafSpec> {
                 Ok(Box::new(Fuse {
                     method,
                     resolution: args.input("resolution_m")?,
+                    half_life: args.input("half_life_s")?,
                     extent: args.input("extent_m")?,
                     fused: args.fixed_key("scans_fused")?,
                 }))
@@ -114,6 +130,7 @@ pub fn specs() -> Vec<LeafSpec> {
 struct Fuse {
     method: crate::fusion::Method,
     resolution: Input,
+    half_life: Input,
     extent: Input,
     fused: crate::blackboard::Key,
 }
@@ -133,17 +150,36 @@ impl Leaf for Fuse {
                 ctx.say("the map needs 0 < resolution_m < extent_m and at most 4000 cells a side");
                 return Status::Failure;
             }
-            // Centre the map where the sensors are now.
-            let n = scan.sonar.len().max(1) as f64;
-            let c =
-                scan.sonar.iter().fold(sparta_drivers::geometry::V2::zeros(), |a, r| a + r.origin.coords) / n;
-            let half = sparta_drivers::geometry::V2::new(extent / 2.0, extent / 2.0);
-            let blank = crate::fusion::Grid::covering((c - half).into(), (c + half).into(), res, 0.5);
+            let blank = match &ctx.shared.prior {
+                // The prior map's walls, with room for the pose estimate to drift past them.
+                Some(prior) => {
+                    let m = V2::new(PRIOR_MARGIN_M, PRIOR_MARGIN_M);
+                    Grid::covering(prior.min - m, prior.max + m, res, 0.5)
+                }
+                // Centre the map where the sensors are now.
+                None => {
+                    let n = scan.sonar.len().max(1) as f64;
+                    let c = scan.sonar.iter().fold(V2::zeros(), |a, r| a + r.origin.coords) / n;
+                    let half = V2::new(extent / 2.0, extent / 2.0);
+                    Grid::covering((c - half).into(), (c + half).into(), res, 0.5)
+                }
+            };
+            if blank.width > 4000 || blank.height > 4000 {
+                ctx.say("the map would need more than 4000 cells a side: use larger cells");
+                return Status::Failure;
+            }
             let Some(robot) = ctx.robot() else { return Status::Failure };
             let models = crate::fusion::SensorModels::from_profile(robot.profile(), res);
             ctx.shared.map = Some(crate::fusion::MapBuilder::new(self.method, blank, models));
         }
+        let Some(half_life) = self.half_life.f64(ctx.bb).filter(|h| *h >= 0.0) else {
+            ctx.say("`half_life_s` must be a number ≥ 0");
+            return Status::Failure;
+        };
         if let (Some(map), Some(scan)) = (ctx.shared.map.as_mut(), ctx.shared.scan.as_ref()) {
+            if half_life > 0.0 && ctx.dt > 0.0 {
+                map.fade(0.5f64.powf(ctx.dt / half_life));
+            }
             map.integrate(scan);
         }
         ctx.shared.scans_fused += 1;
@@ -170,9 +206,10 @@ impl Leaf for Sense {
             ctx.say("`sonar_mask` and `ir_mask` must be whole numbers ≥ 0");
             return Status::Failure;
         };
+        let correction = ctx.shared.pose_correction;
         let Some(robot) = ctx.robot() else { return Status::Failure };
         let result = (|| {
-            let pose = robot.drive().odometry()?.pose;
+            let pose = correction * robot.drive().odometry()?.pose;
             let pan = robot.pan().angle()?;
             let echoes = robot.sonar().fire(sonar_mask)?;
             let seen = robot.ir().fire(ir_mask)?;
