@@ -7,6 +7,7 @@
 pub mod bench;
 pub mod diag;
 pub mod dot;
+pub mod experiment;
 pub mod expr;
 mod internal;
 pub mod map_eval;

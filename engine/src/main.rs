@@ -10,7 +10,7 @@ use sparta_behaviors::Status;
 use sparta_drivers::{Clock, SimClock, WallClock};
 use sparta_engine::diag::Diagnostic;
 use sparta_engine::runtime::Mission;
-use sparta_engine::{bench, default_registry, dot, profile_file, testing, tree, world_file};
+use sparta_engine::{bench, default_registry, dot, experiment, profile_file, testing, tree, world_file};
 
 // Writing to a closed pipe (`sparta check … | head`) must not panic: ignore write errors.
 macro_rules! out {
@@ -136,6 +136,46 @@ enum Command {
         #[command(subcommand)]
         command: WorldCommand,
     },
+    /// Experiments: strategies compared over many seeded simulator runs.
+    Experiment {
+        #[command(subcommand)]
+        command: ExperimentCommand,
+    },
+}
+
+#[derive(Subcommand)]
+enum ExperimentCommand {
+    /// The Adaptive Navigation Strategy against fixed sensing: run the tree adapting its sensing
+    /// level (`ans`), pinned to the sparsest level (`fixed-minimal`) and to the richest
+    /// (`fixed-richest`) on the same seeds; compare success, contacts, clearance, speed, time
+    /// and docking error.
+    Ans(AnsArgs),
+}
+
+#[derive(clap::Args)]
+struct AnsArgs {
+    /// The world to run in.
+    #[arg(long)]
+    world: PathBuf,
+    /// Runs per strategy, on seeds first-seed, first-seed + 1, ...
+    #[arg(long)]
+    seeds: u64,
+    /// The mission tree; it must have the int blackboard key `fixed_level` (-1 adapts, 0 pins
+    /// the sparsest level, 2 the richest).
+    #[arg(long, default_value = "trees/adaptive_nav.yaml")]
+    tree: PathBuf,
+    /// The first seed.
+    #[arg(long, default_value_t = 0)]
+    first_seed: u64,
+    /// Simulated seconds after which a run ends as a timeout.
+    #[arg(long, default_value_t = 300.0)]
+    max_time: f64,
+    /// Draw trajectory.png and speed_wodf.png (fig. 4.3) of the first seed into this directory.
+    #[arg(long, value_name = "DIR")]
+    plot: Option<PathBuf>,
+    /// Print one JSON object on stdout.
+    #[arg(long)]
+    json: bool,
 }
 
 #[derive(Subcommand)]
@@ -259,6 +299,7 @@ fn main() -> ExitCode {
         }
         Command::Profile { command: ProfileCommand::Show { profile, json } } => profile_show(&profile, json),
         Command::World { command: WorldCommand::Check { world, json } } => world_check(&world, json),
+        Command::Experiment { command: ExperimentCommand::Ans(args) } => experiment_ans(&args),
     }
 }
 
@@ -272,6 +313,13 @@ fn report(diags: &[Diagnostic]) {
 
 fn load(path: &std::path::Path) -> Result<tree::Program, ExitCode> {
     tree::load_program(path, &default_registry()).map_err(|ds| {
+        report(&ds);
+        ExitCode::from(BAD_INPUT)
+    })
+}
+
+fn load_world(path: &std::path::Path) -> Result<world_file::LoadedWorld, ExitCode> {
+    world_file::load_world(path).map_err(|ds| {
         report(&ds);
         ExitCode::from(BAD_INPUT)
     })
@@ -378,12 +426,9 @@ fn map_eval(
         err!("error: --pan-steps must be 1 to 360");
         return ExitCode::from(BAD_INPUT);
     }
-    let loaded = match sparta_engine::world_file::load_world(world_path) {
+    let loaded = match load_world(world_path) {
         Ok(w) => w,
-        Err(ds) => {
-            report(&ds);
-            return ExitCode::from(BAD_INPUT);
-        }
+        Err(code) => return code,
     };
     let mut views = vec![];
     for text in at {
@@ -450,14 +495,14 @@ fn run_world(
         Ok(p) => Arc::new(p),
         Err(code) => return code,
     };
-    let loaded = match sparta_engine::world_file::load_world(world) {
+    let loaded = match load_world(world) {
         Ok(w) => w,
-        Err(ds) => {
-            report(&ds);
-            return ExitCode::from(BAD_INPUT);
-        }
+        Err(code) => return code,
     };
-    let opts = sparta_engine::sim_run::RunOptions { seed, max_time_s: max_time, realtime };
+    let opts = sparta_engine::sim_run::RunOptions {
+        realtime,
+        ..sparta_engine::sim_run::RunOptions::new(seed, max_time)
+    };
     let shown = program.clone();
     let result = sparta_engine::sim_run::run(program, loaded.world, loaded.profile, &opts, |m, _| {
         print_tick(&shown, m.trace(), trace)
@@ -771,6 +816,109 @@ fn world_check(path: &std::path::Path, json: bool) -> ExitCode {
             w.landmarks.len(),
             w.robot.profile,
         );
+    }
+    ExitCode::SUCCESS
+}
+
+/// The plan of `sparta experiment ans`, or why its flags are bad input.
+fn ans_plan(a: &AnsArgs) -> Result<experiment::Plan, String> {
+    if a.seeds == 0 {
+        return Err("--seeds must be at least 1".into());
+    }
+    if a.first_seed.checked_add(a.seeds).is_none() {
+        return Err("--first-seed + --seeds overflows the seed range".into());
+    }
+    if !(a.max_time.is_finite() && a.max_time > 0.0) {
+        return Err("--max-time must be a positive number of seconds".into());
+    }
+    Ok(experiment::Plan {
+        first_seed: a.first_seed,
+        seeds: a.seeds,
+        max_time_s: a.max_time,
+        trace_first_seed: a.plot.is_some(),
+    })
+}
+
+/// A progress bar on stderr for `len` runs (drawn only when stderr is a terminal).
+fn progress(len: u64) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new(len);
+    let template = "{msg} [{bar:40}] {pos}/{len} runs, {elapsed}";
+    if let Ok(style) = indicatif::ProgressStyle::with_template(template) {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    bar.set_message("experiment ans");
+    bar
+}
+
+fn experiment_ans(a: &AnsArgs) -> ExitCode {
+    let plan = match ans_plan(a) {
+        Ok(p) => p,
+        Err(e) => {
+            err!("error: {e}");
+            return ExitCode::from(BAD_INPUT);
+        }
+    };
+    let program = match load(&a.tree) {
+        Ok(p) => Arc::new(p),
+        Err(code) => return code,
+    };
+    if let Err(e) = experiment::check_tree(&program) {
+        err!("{}: {e}", a.tree.display());
+        return ExitCode::from(BAD_INPUT);
+    }
+    let loaded = match load_world(&a.world) {
+        Ok(w) => w,
+        Err(code) => return code,
+    };
+    if let Some(dir) = &a.plot
+        && let Err(e) = std::fs::create_dir_all(dir)
+    {
+        err!("error: --plot {}: cannot create the directory: {e}", dir.display());
+        return ExitCode::from(BAD_INPUT);
+    }
+    let wall = Instant::now();
+    let bar = progress(plan.seeds * experiment::Strategy::ALL.len() as u64);
+    let trials = experiment::run_trials(&program, &loaded.world, &loaded.profile, &plan, || bar.inc(1));
+    bar.finish_and_clear();
+    let trials = match trials {
+        Ok(t) => t,
+        Err(e) => {
+            err!("error: {e}");
+            return ExitCode::from(BAD_INPUT);
+        }
+    };
+    let top = loaded.profile.drive.top_speed_mps;
+    let strategies = experiment::summarize(&trials, top);
+    err!(
+        "{}: {} runs per strategy (seeds {}..={}), {} runs in {:.1} s",
+        a.world.display(),
+        plan.seeds,
+        plan.first_seed,
+        plan.first_seed + (plan.seeds - 1),
+        trials.len(),
+        wall.elapsed().as_secs_f64()
+    );
+    err!("{}", experiment::table(&strategies));
+    if let Some(failed) = experiment::failures_text(&strategies) {
+        err!("\nruns that did not succeed:\n{failed}");
+    }
+    if let Some(dir) = &a.plot {
+        if let Err(e) = experiment::plot(dir, &loaded.world, &loaded.profile, &trials) {
+            err!("error: {e}");
+            return ExitCode::from(1);
+        }
+        err!("plots: {}, {}", dir.join("trajectory.png").display(), dir.join("speed_wodf.png").display());
+    }
+    if a.json {
+        let result = experiment::Experiment {
+            world: loaded.world.name.clone(),
+            seeds: plan.seeds,
+            first_seed: plan.first_seed,
+            max_time_s: plan.max_time_s,
+            top_speed_mps: top,
+            strategies,
+        };
+        out!("{}", serde_json::to_string(&result).unwrap_or_default());
     }
     ExitCode::SUCCESS
 }

@@ -30,8 +30,30 @@ pub struct HeatMap<'a> {
     pub values: &'a [Option<f64>],
 }
 
-fn err(e: impl std::fmt::Display) -> String {
+/// A plotters error as this module's message.
+pub(crate) fn err(e: impl std::fmt::Display) -> String {
     format!("cannot draw the plot: {e}")
+}
+
+/// A whole PNG image being drawn.
+pub(crate) type Canvas<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;
+
+/// Draw a `w` × `h` PNG at `path`: `draw` gets the white canvas, with the font registered.
+pub(crate) fn png(
+    path: &Path,
+    (w, h): (u32, u32),
+    draw: impl FnOnce(&Canvas<'_>) -> Result<(), String>,
+) -> Result<(), String> {
+    register_font();
+    let mut buf = vec![0u8; (w * h * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+        root.fill(&WHITE).map_err(err)?;
+        draw(&root)?;
+        root.present().map_err(err)?;
+    }
+    let img = image::RgbImage::from_raw(w, h, buf).ok_or_else(|| err("buffer size"))?;
+    img.save(path).map_err(|e| format!("cannot write {}: {e}", path.display()))
 }
 
 /// Draw `series` as lines (left panel) and, if given, `heat` as a heat map (right panel) into
@@ -44,12 +66,8 @@ pub fn chart_png(
     series: &[Series<'_>],
     heat: Option<&HeatMap<'_>>,
 ) -> Result<(), String> {
-    register_font();
-    let (w, h) = (if heat.is_some() { 1400u32 } else { 800 }, 600u32);
-    let mut buf = vec![0u8; (w * h * 3) as usize];
-    {
-        let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
-        root.fill(&WHITE).map_err(err)?;
+    let w = if heat.is_some() { 1400u32 } else { 800 };
+    png(path, (w, 600), |root| {
         let (left, right) =
             if heat.is_some() { root.split_horizontally(800) } else { (root.clone(), root.clone()) };
         let mut chart = ChartBuilder::on(&left)
@@ -94,10 +112,8 @@ pub fn chart_png(
             }))
             .map_err(err)?;
         }
-        root.present().map_err(err)?;
-    }
-    let img = image::RgbImage::from_raw(w, h, buf).ok_or_else(|| err("buffer size"))?;
-    img.save(path).map_err(|e| format!("cannot write {}: {e}", path.display()))
+        Ok(())
+    })
 }
 
 #[cfg(test)]

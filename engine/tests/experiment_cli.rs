@@ -1,0 +1,97 @@
+//! `sparta experiment ans` through the binary: the JSON summary of the three strategies, the two
+//! plots, and bad input.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+mod support;
+use support::TempDir;
+
+fn sparta(args: &[&str]) -> (i32, String, String) {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
+    let out = Command::new(env!("CARGO_BIN_EXE_sparta")).args(args).current_dir(root).output().expect("runs");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into(),
+        String::from_utf8_lossy(&out.stderr).into(),
+    )
+}
+
+fn non_empty_png(path: &Path) {
+    let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    assert!(bytes.len() > 1000 && bytes.starts_with(b"\x89PNG"), "{} is not a drawn PNG", path.display());
+}
+
+#[test]
+fn three_strategies_on_two_seeds_with_plots() {
+    let dir = TempDir::new("experiment");
+    let plots = dir.0.join("plots");
+    let (code, out, err) = sparta(&[
+        "experiment",
+        "ans",
+        "--world",
+        "worlds/workspace_1.yaml",
+        "--seeds",
+        "2",
+        "--json",
+        "--plot",
+        plots.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).expect("one JSON object on stdout");
+    assert_eq!(v["world"], "workspace_1");
+    assert_eq!(v["seeds"], 2);
+    let top = v["top_speed_mps"].as_f64().unwrap();
+    let strategies = v["strategies"].as_array().unwrap();
+    let names: Vec<&str> = strategies.iter().map(|s| s["name"].as_str().unwrap()).collect();
+    assert_eq!(names, ["ans", "fixed-minimal", "fixed-richest"]);
+    for s in strategies {
+        let count = |k: &str| s[k].as_u64().unwrap_or_else(|| panic!("{k} in {s}"));
+        let num = |k: &str| s[k].as_f64().unwrap_or_else(|| panic!("{k} in {s}"));
+        assert_eq!(count("runs"), 2, "{s}");
+        assert!(count("successes") <= 2 && count("goal_blocked") <= 2 && count("contact_runs") <= 2, "{s}");
+        assert!(count("contacts") >= count("contact_runs"), "{s}");
+        assert_eq!(s["failures"].as_array().unwrap().len() as u64, 2 - count("successes"), "{s}");
+        let (min, med) = (num("min_clearance_m"), num("median_min_clearance_m"));
+        assert!(0.0 <= min && min <= med && med < 10.0, "{s}");
+        assert!((0.0..=1.0).contains(&num("median_speed_ratio")), "{s}");
+        assert!((num("median_speed_ratio") * top - num("median_mean_speed_mps")).abs() < 1e-9, "{s}");
+        assert!(num("median_time_s") > 0.0 && num("median_time_s") <= 300.0, "{s}");
+        assert!((0.0..15.0).contains(&num("median_final_position_error_m")), "{s}");
+    }
+    assert!(err.contains("fixed-richest"), "the table goes to stderr: {err}");
+    non_empty_png(&plots.join("trajectory.png"));
+    non_empty_png(&plots.join("speed_wodf.png"));
+}
+
+#[test]
+fn zero_seeds_is_bad_input() {
+    let (code, out, err) =
+        sparta(&["experiment", "ans", "--world", "worlds/workspace_1.yaml", "--seeds", "0"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(out.is_empty() && err.contains("--seeds"), "{err}");
+}
+
+#[test]
+fn a_missing_world_is_bad_input_naming_the_path() {
+    let (code, _, err) =
+        sparta(&["experiment", "ans", "--world", "worlds/no_such_world.yaml", "--seeds", "1"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("worlds/no_such_world.yaml"), "{err}");
+}
+
+#[test]
+fn a_tree_without_fixed_level_is_bad_input() {
+    let (code, _, err) = sparta(&[
+        "experiment",
+        "ans",
+        "--world",
+        "worlds/workspace_1.yaml",
+        "--seeds",
+        "1",
+        "--tree",
+        "trees/square.yaml",
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("trees/square.yaml") && err.contains("fixed_level"), "{err}");
+}
