@@ -260,3 +260,76 @@ fn assess_writes_wodf_cycle_time_and_a_safe_speed() {
     let seed = (1.5f64.min(nearest) / mu - 0.5).clamp(0.0, 0.85);
     assert!(v <= seed + 1e-12, "braking {v} > seed {seed}");
 }
+
+fn world(rel: &str) -> LoadedWorld {
+    match load_world(&repo().join(rel)) {
+        Ok(w) => w,
+        Err(ds) => panic!("{}", ds.iter().map(|d| d.headline()).collect::<Vec<_>>().join("\n")),
+    }
+}
+
+/// `trees/adaptive_nav.yaml` in `world` with `seed`, a blackboard override or none.
+fn adaptive(world_rel: &str, seed: u64, overrides: Vec<(&str, sparta_behaviors::Value)>) -> RunReport {
+    let w = world(world_rel);
+    let mut o = RunOptions::new(seed, 300.0);
+    o.overrides = overrides.into_iter().map(|(k, v)| (k.to_owned(), v)).collect();
+    run(tree("trees/adaptive_nav.yaml"), w.world, w.profile, &o, |_, _| {}).unwrap()
+}
+
+#[test]
+fn adaptive_nav_reaches_the_dock_in_workspace_1_without_contact() {
+    for seed in 0..3 {
+        let r = adaptive("worlds/workspace_1.yaml", seed, vec![]);
+        assert_eq!((r.outcome, r.collisions), ("success", 0), "seed {seed}: {:?}", r.reason);
+        assert_eq!(r.speed_law, Some("braking"), "the run says which speed law it used");
+        assert_eq!(r.goal_blocked, Some(false));
+        assert!(r.min_clearance_m > 0.0);
+        // Localization against the prior map keeps the estimate within centimetres; the tree
+        // succeeds when the estimate is within 0.1 m of the docking pose.
+        let e = r.final_position_error_m.unwrap();
+        assert!(e < 0.2, "seed {seed}: ended {e:.3} m from the docking pose");
+        assert!(r.final_heading_error_deg.unwrap() < 5.0);
+        assert!(r.top_speed_mps <= 0.85 + 1e-9 && r.top_speed_mps > 0.7, "{}", r.top_speed_mps);
+    }
+}
+
+#[test]
+fn adaptive_nav_crosses_the_cluttered_hall_with_people_walking() {
+    let r = adaptive("worlds/cluttered_hall.yaml", 1, vec![]);
+    assert_eq!((r.outcome, r.collisions), ("success", 0), "{:?}", r.reason);
+    assert!(r.final_position_error_m.unwrap() < 0.3);
+}
+
+#[test]
+fn without_localize_dead_reckoning_alone_misses_the_dock() {
+    // The same mission with the pose filter's gate at zero σ: every reading is rejected, so the
+    // tree navigates on raw dead reckoning (15 % of distance on this world).
+    let text = std::fs::read_to_string(repo().join("trees/adaptive_nav.yaml")).unwrap();
+    let text = text.replace("action: localize", "action: localize\n        with: { gate_sigmas: 1.0e-9 }");
+    let w = world("worlds/workspace_1.yaml");
+    let errors: Vec<f64> = (0..3)
+        .map(|seed| {
+            let r = run(
+                tree_from(&text),
+                w.world.clone(),
+                w.profile.clone(),
+                &RunOptions::new(seed, 300.0),
+                |_, _| {},
+            )
+            .unwrap();
+            r.final_position_error_m.unwrap()
+        })
+        .collect();
+    let with = adaptive("worlds/workspace_1.yaml", 0, vec![]).final_position_error_m.unwrap();
+    assert!(errors.iter().any(|e| *e > 3.0 * with.max(0.05)), "raw {errors:?} vs localized {with:.3}");
+}
+
+#[test]
+fn the_safety_guard_stops_an_overrunning_cycle_and_says_why() {
+    // A budget below the full ring's 0.256 s: the first cycle (which senses all round) overruns.
+    let r =
+        adaptive("worlds/workspace_1.yaml", 0, vec![("cycle_budget_s", sparta_behaviors::Value::Float(0.2))]);
+    assert_eq!(r.outcome, "failure");
+    assert_eq!(r.reason.as_deref(), Some("SID cycle overran its budget: stopped"));
+    assert!(r.distance_m < 0.05, "stopped at once: {} m", r.distance_m);
+}

@@ -10,13 +10,18 @@
 description: Dead-reckoning navigation to the docking pose with the Adaptive Navigation Strategy.
 blackboard:
   fixed_level: -1            # -1: adapt (ANS); 0, 1, 2 pin a sensing level (the baselines)
+  switching_rule: band       # Table 4.1 as G bands (`band`) or as printed, on ΔG (`delta`)
   level: 2                   # the first cycle looks all round
   sonar_mask: 255
   ir_mask: 255
+  busy_at: 0.08              # G from which the robot senses more (level 1) ...
+  cluttered_at: 0.16         # ... and from which it senses all round (level 2)
   clear_speed_mps: 0.85      # rule 1: top speed (SPARTA's fastest, 850 mm/s)
-  cluttered_speed_mps: 0.55  # rule 2: the dissertation's middle speed
+  busy_speed_mps: 0.7        # rule 2, some clutter: between the dissertation's speeds
+  cluttered_speed_mps: 0.55  # rule 2, cluttered: the dissertation's middle speed
   speed_cap_mps: 0.55
   cycle_budget_s: 0.3        # the full ring costs 0.256 s; longer means something overran
+  cycle_s: 0.0               # provided by the tick loop each cycle (0 before the first)
 trees:
   main:
     reactive_sequence:
@@ -43,15 +48,23 @@ trees:
       - name: assess
         action: assess
         with: { sonar_mask: "{sonar_mask}", ir_mask: "{ir_mask}", law: braking }
-      - name: choose_sensing       # Table 4.1, as G bands with hysteresis
+      - name: choose_sensing       # Table 4.1, by `switching_rule` (band: G bands with hysteresis)
         action: select_level
-        with: { rule: band, busy_at: 0.04, cluttered_at: 0.12, hysteresis: 0.01, fixed: "{fixed_level}" }
+        with:
+          rule: "{switching_rule}"
+          busy_at: "{busy_at}"
+          cluttered_at: "{cluttered_at}"
+          hysteresis: 0.01
+          fixed: "{fixed_level}"
       - name: rules
         if: { check: "level == 0" }
         # Rule 1: no sign of danger → top speed (within the safe speed of the sparse sensing).
         then: { action: set, with: { key: speed_cap_mps, value: "{clear_speed_mps}" } }
         # Rule 2: clutter → a better map (the richer level chosen above) and a lower speed.
-        else: { action: set, with: { key: speed_cap_mps, value: "{cluttered_speed_mps}" } }
+        else:
+          if: { check: "level == 1" }
+          then: { action: set, with: { key: speed_cap_mps, value: "{busy_speed_mps}" } }
+          else: { action: set, with: { key: speed_cap_mps, value: "{cluttered_speed_mps}" } }
       - name: drive
         action: navigate
         with: { goal: "{goal_pose}", speed_mps: "{v_max_mps}", max_speed_mps: "{speed_cap_mps}" }

@@ -9,6 +9,7 @@ use sparta_drivers::geometry::{P2, V2};
 
 use crate::fusion::{Grid, MapBuilder, Scan, SensorModels};
 use crate::nav::PriorMap;
+use crate::nav::costmap::OCCUPIED;
 
 /// Mission-wide state the sensing and mapping leaves hand to each other.
 #[derive(Default)]
@@ -29,13 +30,18 @@ pub struct Shared {
     /// `pose_correction * odometry` (identity without `localize`).
     pub pose_correction: Isometry2<f64>,
     nav: Option<NavView>,
-    /// Points of recent echo arcs the prior map does not explain (unknown or moving obstacles),
-    /// with the scan number that heard them.
-    unmapped: Vec<(P2, u64)>,
+    /// Points of recent echo arcs nothing settled explains (see [`Shared::movers`]), with the
+    /// scan number that heard them.
+    movers: Vec<(P2, u64)>,
 }
 
-/// How many fused scans an unexplained echo is remembered.
-const UNMAPPED_MEMORY_SCANS: u64 = 4;
+/// How many fused scans an echo of a mover is remembered.
+const MOVER_MEMORY_SCANS: u64 = 4;
+/// A cell occupied in the fused map for this many scans is settled: an echo from it is not a
+/// mover's (a person moves on to new cells; a crate stays).
+const SETTLED_SCANS: u64 = 12;
+/// `since` of a cell that is not occupied.
+const NOT_OCCUPIED: u64 = u64::MAX;
 /// An echo arc passing this close to a prior obstacle or wall is explained by it, metres.
 const EXPLAINED_WITHIN_M: f64 = 0.15;
 
@@ -43,6 +49,8 @@ const EXPLAINED_WITHIN_M: f64 = 0.15;
 struct NavView {
     scans_fused: u64,
     prior: Grid,
+    /// Per cell, the scan from which the fused map has held it occupied.
+    since: Vec<u64>,
     grid: Grid,
 }
 
@@ -57,28 +65,48 @@ impl Shared {
 
     /// The map the robot navigates on: the fused map, with every cell the prior map marks (a
     /// known obstacle, or beyond the walls) at 1, every cell without evidence (never seen, or
-    /// faded: within 0.05 of 0.5) at the prior's value (0 for open floor) — so that density and planning see known clutter before the
-    /// sensors do, and unseen floor does not count as half an obstacle — and where the
-    /// latest scan's echoes came from at 1. `None` before the first fuse. Recomputed only when a scan was
-    /// fused since the last call.
+    /// faded: within 0.05 of 0.5) at the prior's value (0 for open floor) — so that density and
+    /// planning see known clutter before the sensors do, and unseen floor does not count as half
+    /// an obstacle — and where the latest scan's echoes came from at 1. `None` before the first
+    /// fuse. Recomputed only when a scan was fused since the last call; each recomputation also
+    /// updates [`Shared::movers`].
     pub fn nav_map(&mut self) -> Option<&Grid> {
         let map = self.map.as_ref()?;
         let stale = self.nav.as_ref().is_none_or(|v| v.scans_fused != self.scans_fused);
         if stale {
             let fused = map.map();
-            let prior = match self.nav.take() {
-                Some(v) if v.prior.width == fused.width && v.prior.origin == fused.origin => v.prior,
-                _ => match &self.prior {
-                    Some(p) => p.rasterize(&fused),
-                    None => fused.like(0.0),
-                },
+            let stamp = self.scans_fused;
+            let (prior, mut since) = match self.nav.take() {
+                Some(v) if v.prior.width == fused.width && v.prior.origin == fused.origin => {
+                    (v.prior, v.since)
+                }
+                _ => {
+                    let prior = match &self.prior {
+                        Some(p) => p.rasterize(&fused),
+                        None => fused.like(0.0),
+                    };
+                    (prior, vec![NOT_OCCUPIED; fused.cells.len()])
+                }
             };
+            for (t, &v) in since.iter_mut().zip(&fused.cells) {
+                *t = match (v >= OCCUPIED, *t) {
+                    (false, _) => NOT_OCCUPIED,
+                    (true, NOT_OCCUPIED) => stamp,
+                    (true, t) => t,
+                };
+            }
+            self.movers.retain(|(_, seen)| stamp.saturating_sub(*seen) < MOVER_MEMORY_SCANS);
             if let Some(scan) = &self.scan {
-                let stamp = self.scans_fused;
-                self.unmapped.retain(|(_, seen)| stamp.saturating_sub(*seen) < UNMAPPED_MEMORY_SCANS);
                 for arc in echo_arcs(scan, map.models(), fused.resolution) {
-                    if !arc.iter().any(|&p| near_prior_obstacle(&prior, p, EXPLAINED_WITHIN_M)) {
-                        self.unmapped.extend(arc.iter().map(|&p| (p, stamp)));
+                    let explained = arc.iter().any(|&p| {
+                        near_prior_obstacle(&prior, p, EXPLAINED_WITHIN_M)
+                            || fused.cell_of(p).is_some_and(|(i, j)| {
+                                stamp.saturating_sub(since[fused.index(i, j)]) >= SETTLED_SCANS
+                                    && since[fused.index(i, j)] != NOT_OCCUPIED
+                            })
+                    });
+                    if !explained {
+                        self.movers.extend(arc.iter().map(|&p| (p, stamp)));
                     }
                 }
             }
@@ -97,7 +125,7 @@ impl Shared {
                     }
                 }
             }
-            self.nav = Some(NavView { scans_fused: self.scans_fused, prior, grid });
+            self.nav = Some(NavView { scans_fused: stamp, prior, since, grid });
         }
         self.nav.as_ref().map(|v| &v.grid)
     }
@@ -108,11 +136,11 @@ impl Shared {
         self.nav.as_ref().map(|v| &v.grid)
     }
 
-    /// Points on the arcs of the last few scans' echoes that no wall or known obstacle of the
-    /// prior map explains: unknown obstacles, and anything that moves (people, carts) — for a
-    /// planner to give a wider berth. Refreshed with [`Shared::nav_map`].
-    pub fn unmapped_echoes(&self) -> impl Iterator<Item = P2> + '_ {
-        self.unmapped.iter().map(|(p, _)| *p)
+    /// Points on the arcs of the last few scans' echoes that neither the prior map nor anything
+    /// the map has held for a while explains: something that moved in (a person, a cart) or was
+    /// just found — for a planner to give a wider berth. Refreshed with [`Shared::nav_map`].
+    pub fn movers(&self) -> impl Iterator<Item = P2> + '_ {
+        self.movers.iter().map(|(p, _)| *p)
     }
 
     /// [`Shared::nav_map`] and the prior map rasterized on its cells (1 = known obstacle or

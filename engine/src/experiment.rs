@@ -7,6 +7,7 @@
 //! mission time) and how close it ends to the docking pose. The plots draw the first seed's
 //! trajectories and its speed and WODF against time (the dissertation's fig. 4.3).
 
+use std::collections::BTreeMap;
 use std::path::Path;
 use std::sync::Arc;
 
@@ -25,7 +26,10 @@ use crate::runtime::Mission;
 use crate::sim_run::{self, RunOptions, RunReport};
 use crate::tree::Program;
 
-/// How a run chooses its sensing level (the tree's `fixed_level` key).
+/// The blackboard key the strategies set: `-1` adapts, `0` and `2` pin a level.
+pub const FIXED_LEVEL: &str = "fixed_level";
+
+/// How a run chooses its sensing level (the tree's [`FIXED_LEVEL`] key).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Strategy {
     /// The tree's own on-line choice: no override.
@@ -56,7 +60,7 @@ impl Strategy {
             Strategy::FixedMinimal => 0,
             Strategy::FixedRichest => 2,
         };
-        vec![("fixed_level".to_owned(), Value::Int(level))]
+        vec![(FIXED_LEVEL.to_owned(), Value::Int(level))]
     }
 }
 
@@ -71,6 +75,37 @@ pub struct Plan {
     pub max_time_s: f64,
     /// Record the per-cycle trace of the first seed's runs (for the plots).
     pub trace_first_seed: bool,
+    /// Initial blackboard values every strategy's runs start from (`--set`), applied after the
+    /// strategy's own; see [`parse_override`] and [`check_tree`].
+    pub overrides: Vec<(String, Value)>,
+}
+
+/// One `--set KEY=VALUE`: the value is a bool (`true`, `false`), else an int, else a finite
+/// float, else text. An error when there is no `=`, the key is empty, or the key is
+/// [`FIXED_LEVEL`] (the strategies own it).
+pub fn parse_override(arg: &str) -> Result<(String, Value), String> {
+    let Some((key, text)) = arg.split_once('=') else {
+        return Err(format!("--set `{arg}`: expected KEY=VALUE"));
+    };
+    if key.is_empty() {
+        return Err(format!("--set `{arg}`: the key is empty"));
+    }
+    if key == FIXED_LEVEL {
+        return Err(format!(
+            "--set {FIXED_LEVEL}: the strategies set `{FIXED_LEVEL}` (ans -1, fixed-minimal 0, \
+             fixed-richest 2); it cannot be overridden"
+        ));
+    }
+    let value = match text {
+        "true" => Value::Bool(true),
+        "false" => Value::Bool(false),
+        _ => match (text.parse::<i64>(), text.parse::<f64>()) {
+            (Ok(i), _) => Value::Int(i),
+            (_, Ok(x)) if x.is_finite() => Value::Float(x),
+            _ => Value::Text(text.to_owned()),
+        },
+    };
+    Ok((key.to_owned(), value))
 }
 
 /// The robot after one SID cycle.
@@ -117,15 +152,41 @@ pub struct Trial {
     pub trace: Vec<Sample>,
 }
 
-/// Check that `program` takes every strategy's overrides, so a tree without `fixed_level` is
-/// rejected before anything runs.
-pub fn check_tree(program: &Arc<Program>) -> Result<(), String> {
+/// Check that `program` takes every strategy's overrides and then `overrides` (`--set`), so a
+/// tree without `fixed_level`, an unknown key or a value of the wrong type is rejected before
+/// anything runs. Returns `overrides` as the runs will apply them (an int given for a float key
+/// becomes a float).
+pub fn check_tree(
+    program: &Arc<Program>,
+    overrides: &[(String, Value)],
+) -> Result<Vec<(String, Value)>, String> {
     for strategy in Strategy::ALL {
         let mut mission = Mission::new(program.clone())?;
         sim_run::apply_overrides(&mut mission, &strategy.overrides())
             .map_err(|e| format!("strategy `{}`: {e}", strategy.name()))?;
     }
-    Ok(())
+    let mut mission = Mission::new(program.clone())?;
+    let mut applied = Vec::with_capacity(overrides.len());
+    for (name, value) in overrides {
+        if applied.iter().any(|(n, _): &(String, Value)| n == name) {
+            return Err(format!("--set {name}: given more than once"));
+        }
+        sim_run::apply_overrides(&mut mission, std::slice::from_ref(&(name.clone(), value.clone())))
+            .map_err(|e| {
+                let layout = mission.blackboard().layout();
+                let hint = match layout.key(name) {
+                    Some(_) => None,
+                    None => crate::diag::did_you_mean(name, layout.names()),
+                };
+                match hint {
+                    Some(hint) => format!("--set {name}={value}: {e} ({hint})"),
+                    None => format!("--set {name}={value}: {e}"),
+                }
+            })?;
+        let set = mission.blackboard().get_by_name(name).cloned().unwrap_or_else(|| value.clone());
+        applied.push((name.clone(), set));
+    }
+    Ok(applied)
 }
 
 /// Run every strategy on every seed of `plan`, in parallel, calling `done` after each run.
@@ -143,7 +204,7 @@ pub fn run_trials(
     jobs.into_par_iter()
         .map(|(strategy, seed)| {
             let traced = plan.trace_first_seed && seed == plan.first_seed;
-            let trial = run_trial(program, world, profile, strategy, seed, plan.max_time_s, traced);
+            let trial = run_trial(program, world, profile, strategy, seed, plan, traced);
             done();
             trial
         })
@@ -156,10 +217,12 @@ fn run_trial(
     profile: &Profile,
     strategy: Strategy,
     seed: u64,
-    max_time_s: f64,
+    plan: &Plan,
     traced: bool,
 ) -> Result<Trial, String> {
-    let opts = RunOptions { overrides: strategy.overrides(), ..RunOptions::new(seed, max_time_s) };
+    let mut overrides = strategy.overrides();
+    overrides.extend(plan.overrides.iter().cloned());
+    let opts = RunOptions { overrides, ..RunOptions::new(seed, plan.max_time_s) };
     let mut trace = Vec::new();
     let report = sim_run::run(program.clone(), world.clone(), profile.clone(), &opts, |m, sim| {
         if traced {
@@ -214,7 +277,22 @@ pub struct Experiment {
     pub max_time_s: f64,
     /// The profile's top speed, the reference of `median_speed_ratio`.
     pub top_speed_mps: f64,
+    /// The `--set` blackboard values every strategy's runs started from, by key (e.g. the tree's
+    /// `switching_rule`); empty when none were given.
+    pub overrides: BTreeMap<String, serde_json::Value>,
     pub strategies: Vec<Summary>,
+}
+
+/// `overrides` as the JSON object of [`Experiment::overrides`].
+pub fn overrides_json(overrides: &[(String, Value)]) -> BTreeMap<String, serde_json::Value> {
+    let json = |v: &Value| match v {
+        Value::Bool(b) => serde_json::json!(b),
+        Value::Int(i) => serde_json::json!(i),
+        Value::Float(x) => serde_json::json!(x),
+        Value::Text(t) => serde_json::json!(t),
+        Value::Numbers(xs) => serde_json::json!(xs),
+    };
+    overrides.iter().map(|(k, v)| (k.clone(), json(v))).collect()
 }
 
 /// The median of `values`, `None` when there are none.
@@ -690,6 +768,25 @@ mod tests {
         assert!(Strategy::Ans.overrides().is_empty());
         assert_eq!(Strategy::FixedMinimal.overrides(), vec![("fixed_level".to_owned(), Value::Int(0))]);
         assert_eq!(Strategy::FixedRichest.overrides(), vec![("fixed_level".to_owned(), Value::Int(2))]);
+    }
+
+    #[test]
+    fn overrides_parse_as_bool_int_float_or_text() {
+        let parsed = |arg: &str| parse_override(arg).unwrap().1;
+        assert_eq!(parsed("a=true"), Value::Bool(true));
+        assert_eq!(parsed("a=-3"), Value::Int(-3));
+        assert_eq!(parsed("a=0.5"), Value::Float(0.5));
+        assert_eq!(parsed("a=delta"), Value::Text("delta".into()));
+        assert_eq!(parsed("a=inf"), Value::Text("inf".into()));
+        assert_eq!(parsed("a=x=y"), Value::Text("x=y".into()));
+        assert_eq!(parsed("a="), Value::Text(String::new()));
+    }
+
+    #[test]
+    fn overrides_need_a_key_other_than_fixed_level() {
+        assert!(parse_override("switching_rule").unwrap_err().contains("KEY=VALUE"));
+        assert!(parse_override("=1").unwrap_err().contains("empty"));
+        assert!(parse_override("fixed_level=1").unwrap_err().contains("strategies"));
     }
 
     #[test]

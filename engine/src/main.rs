@@ -170,6 +170,11 @@ struct AnsArgs {
     /// Simulated seconds after which a run ends as a timeout.
     #[arg(long, default_value_t = 300.0)]
     max_time: f64,
+    /// Start every strategy's runs with blackboard key KEY set to VALUE (repeatable), e.g.
+    /// `--set switching_rule=delta`. VALUE is read as a bool, an int, a float or else text, and
+    /// must fit the key's type in the tree; `fixed_level` belongs to the strategies.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
     /// Draw trajectory.png and speed_wodf.png (fig. 4.3) of the first seed into this directory.
     #[arg(long, value_name = "DIR")]
     plot: Option<PathBuf>,
@@ -831,11 +836,13 @@ fn ans_plan(a: &AnsArgs) -> Result<experiment::Plan, String> {
     if !(a.max_time.is_finite() && a.max_time > 0.0) {
         return Err("--max-time must be a positive number of seconds".into());
     }
+    let overrides = a.set.iter().map(|s| experiment::parse_override(s)).collect::<Result<_, _>>()?;
     Ok(experiment::Plan {
         first_seed: a.first_seed,
         seeds: a.seeds,
         max_time_s: a.max_time,
         trace_first_seed: a.plot.is_some(),
+        overrides,
     })
 }
 
@@ -851,7 +858,7 @@ fn progress(len: u64) -> indicatif::ProgressBar {
 }
 
 fn experiment_ans(a: &AnsArgs) -> ExitCode {
-    let plan = match ans_plan(a) {
+    let mut plan = match ans_plan(a) {
         Ok(p) => p,
         Err(e) => {
             err!("error: {e}");
@@ -862,9 +869,12 @@ fn experiment_ans(a: &AnsArgs) -> ExitCode {
         Ok(p) => Arc::new(p),
         Err(code) => return code,
     };
-    if let Err(e) = experiment::check_tree(&program) {
-        err!("{}: {e}", a.tree.display());
-        return ExitCode::from(BAD_INPUT);
+    match experiment::check_tree(&program, &plan.overrides) {
+        Ok(applied) => plan.overrides = applied,
+        Err(e) => {
+            err!("{}: {e}", a.tree.display());
+            return ExitCode::from(BAD_INPUT);
+        }
     }
     let loaded = match load_world(&a.world) {
         Ok(w) => w,
@@ -889,8 +899,9 @@ fn experiment_ans(a: &AnsArgs) -> ExitCode {
     };
     let top = loaded.profile.drive.top_speed_mps;
     let strategies = experiment::summarize(&trials, top);
+    let set: String = plan.overrides.iter().map(|(k, v)| format!(", {k} = {v}")).collect();
     err!(
-        "{}: {} runs per strategy (seeds {}..={}), {} runs in {:.1} s",
+        "{}: {} runs per strategy (seeds {}..={}{set}), {} runs in {:.1} s",
         a.world.display(),
         plan.seeds,
         plan.first_seed,
@@ -916,6 +927,7 @@ fn experiment_ans(a: &AnsArgs) -> ExitCode {
             first_seed: plan.first_seed,
             max_time_s: plan.max_time_s,
             top_speed_mps: top,
+            overrides: experiment::overrides_json(&plan.overrides),
             strategies,
         };
         out!("{}", serde_json::to_string(&result).unwrap_or_default());

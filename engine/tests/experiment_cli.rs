@@ -95,3 +95,43 @@ fn a_tree_without_fixed_level_is_bad_input() {
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("trees/square.yaml") && err.contains("fixed_level"), "{err}");
 }
+
+#[test]
+fn a_bad_set_is_bad_input_before_anything_runs() {
+    let run = |set: &str| {
+        sparta(&["experiment", "ans", "--world", "worlds/workspace_1.yaml", "--seeds", "1", "--set", set])
+    };
+    for (set, says) in [
+        ("switching_rul=delta", "no blackboard key `switching_rul`"),
+        ("clear_speed_mps=fast", "`clear_speed_mps` is float"),
+        ("fixed_level=2", "strategies"),
+        ("switching_rule", "KEY=VALUE"),
+    ] {
+        let (code, out, err) = run(set);
+        assert_eq!(code, 2, "--set {set}: {err}");
+        assert!(out.is_empty() && err.contains(says), "--set {set}: {err}");
+        assert!(!err.contains("runs per strategy"), "--set {set} ran: {err}");
+    }
+}
+
+#[test]
+fn set_overrides_appear_in_the_json() {
+    let (code, out, err) = sparta(&[
+        "experiment",
+        "ans",
+        "--world",
+        "worlds/workspace_1.yaml",
+        "--seeds",
+        "1",
+        "--max-time",
+        "5",
+        "--json",
+        "--set",
+        "switching_rule=delta",
+        "--set",
+        "clear_speed_mps=1",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).expect("one JSON object on stdout");
+    assert_eq!(v["overrides"], serde_json::json!({ "switching_rule": "delta", "clear_speed_mps": 1.0 }));
+}

@@ -127,6 +127,7 @@ impl Leaf for Assess {
         // γ_s (eq. 4.13): the free range ahead of the robot's disc in the critical region.
         let heading = pose.rotation.angle();
         let ahead = free_range(map, m, heading, r_s, profile.drive.robot_radius_m, OCCUPIED);
+        ctx.shared.speed_law = Some(self.law);
         let mu = cycle_time(&profile, &SensorConfig { sonar_mask, ir_mask, camera: false });
         let gamma = gamma_s(r_s, ahead);
         let v = self.law.speed(

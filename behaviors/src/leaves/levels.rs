@@ -20,11 +20,12 @@ pub fn specs() -> Vec<LeafSpec> {
               from the robot profile (0 `front-sonar`, 1 `half-ring`, 2 `full-ring` on SPARTA). \
               `rule: band` (the default) partitions G at `busy_at` and `cluttered_at` with \
               `hysteresis`; `rule: delta` is Table 4.1 as printed (ΔG ≥ `up` one level up, \
-              ΔG ≤ `down` one level down). `fixed` ≥ 0 pins a level (the fixed-sensing \
-              baselines). Succeeds; fails without a robot or a WODF.",
+              ΔG ≤ `down` one level down); like every input it may be read from the blackboard \
+              (`rule: \"{switching_rule}\"`). `fixed` ≥ 0 pins a level (the fixed-sensing \
+              baselines). Succeeds; fails without a robot or a WODF, or on an unknown rule.",
         params: &const {
             [
-                param("rule", ValueType::Text, Literal::Text("band"), "`band` or `delta`"),
+                param("rule", ValueType::Text, Literal::Text("band"), RuleKind::ALLOWED),
                 param(
                     "busy_at",
                     ValueType::Float,
@@ -50,12 +51,11 @@ pub fn specs() -> Vec<LeafSpec> {
             KeySpec { name: "ir_mask", ty: ValueType::Int, doc: "infrared detectors the level fires" },
         ],
         factory: |args: &Args| {
-            let rule = match args.literal("rule")? {
-                Value::Text(t) if t == "band" => RuleKind::Band,
-                Value::Text(t) if t == "delta" => RuleKind::Delta,
-                Value::Text(t) => return Err(format!("unknown rule `{t}` (band or delta)")),
-                _ => return Err("`rule` must be text".into()),
-            };
+            let rule = args.input("rule")?;
+            // A constant rule is checked now, so that `sparta check` rejects a typo.
+            if let Input::Literal(v) = &rule {
+                RuleKind::from_value(v)?;
+            }
             Ok(Box::new(SelectLevel {
                 rule,
                 busy_at: args.input("busy_at")?,
@@ -79,8 +79,23 @@ enum RuleKind {
     Delta,
 }
 
+impl RuleKind {
+    /// The allowed values, as the parameter's doc and the error messages name them.
+    const ALLOWED: &'static str = "`band` or `delta`";
+
+    /// The rule `v` names; an error naming the allowed values otherwise.
+    fn from_value(v: &Value) -> Result<Self, String> {
+        match v.as_text() {
+            Some("band") => Ok(RuleKind::Band),
+            Some("delta") => Ok(RuleKind::Delta),
+            Some(t) => Err(format!("unknown rule `{t}` ({})", Self::ALLOWED)),
+            None => Err(format!("`rule` must be text: {}, not `{v}`", Self::ALLOWED)),
+        }
+    }
+}
+
 struct SelectLevel {
-    rule: RuleKind,
+    rule: Input,
     busy_at: Input,
     cluttered_at: Input,
     hysteresis: Input,
@@ -96,6 +111,17 @@ struct SelectLevel {
 
 impl Leaf for SelectLevel {
     fn tick(&mut self, ctx: &mut TickCtx<'_>) -> Status {
+        let rule = match self.rule.get(ctx.bb).map(RuleKind::from_value) {
+            Some(Ok(rule)) => rule,
+            Some(Err(e)) => {
+                ctx.say(e);
+                return Status::Failure;
+            }
+            None => {
+                ctx.say(format!("`rule` is not set: {}", RuleKind::ALLOWED));
+                return Status::Failure;
+            }
+        };
         let num = |i: &Input, ctx: &TickCtx<'_>| i.f64(ctx.bb).filter(|x| x.is_finite());
         let (Some(busy), Some(cluttered), Some(h), Some(up), Some(down)) = (
             num(&self.busy_at, ctx),
@@ -131,7 +157,7 @@ impl Leaf for SelectLevel {
         let level = if fixed >= 0 {
             (fixed as usize).min(top)
         } else {
-            match (self.rule, self.current) {
+            match (rule, self.current) {
                 (RuleKind::Band, current) => {
                     let rule = BandRule { edges: vec![busy, cluttered], hysteresis: h };
                     // The first cycle takes G's band as it is.
@@ -152,5 +178,55 @@ impl Leaf for SelectLevel {
 
     fn halt(&mut self, _robot: Option<&mut dyn sparta_drivers::Robot>) {
         self.current = None;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::blackboard::{Blackboard, BlackboardLayout};
+
+    /// `select_level`'s arguments with `rule` bound to `rule` and every other input at its default.
+    fn args(layout: &mut BlackboardLayout, rule: Input) -> Args {
+        let spec = &specs()[0];
+        let mut a = Args::new().with_input("rule", rule);
+        for p in spec.params.iter().filter(|p| p.name != "rule") {
+            a = a.with_input(p.name, Input::Literal(p.default.unwrap().to_value()));
+        }
+        for k in spec.reads.iter().chain(spec.writes) {
+            a = a.with_fixed_key(k.name, layout.declare(k.name, k.ty).unwrap());
+        }
+        a
+    }
+
+    #[test]
+    fn select_level_rejects_an_unknown_literal_rule_at_load_time() {
+        let mut layout = BlackboardLayout::new();
+        let a = args(&mut layout, Input::Literal(Value::Text("bands".into())));
+        let Err(e) = (specs()[0].factory)(&a) else { panic!("an unknown rule was accepted") };
+        assert!(e.contains("bands") && e.contains("`band` or `delta`"), "{e}");
+    }
+
+    #[test]
+    fn select_level_fails_on_an_unknown_rule_read_from_the_blackboard() {
+        let mut layout = BlackboardLayout::new();
+        let rule = layout.declare("switching_rule", ValueType::Text).unwrap();
+        let a = args(&mut layout, Input::Key(rule));
+        let mut leaf = (specs()[0].factory)(&a).expect("a rule read each tick is checked at tick time");
+        let mut bb = Blackboard::new(layout);
+        bb.set(rule, Value::Text("triangle".into()));
+        let (mut note, mut shared) = (None, crate::shared::Shared::default());
+        let mut ctx = TickCtx {
+            bb: &mut bb,
+            dt: 0.0,
+            now: 0.0,
+            resumed: false,
+            note: &mut note,
+            robot: None,
+            shared: &mut shared,
+        };
+        assert_eq!(leaf.tick(&mut ctx), Status::Failure);
+        let note = note.unwrap_or_default();
+        assert!(note.contains("triangle") && note.contains("`band` or `delta`"), "{note}");
     }
 }

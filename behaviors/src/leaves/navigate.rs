@@ -26,6 +26,8 @@ use crate::status::Status;
 
 /// Turn gain at the goal (1/s per radian of heading error).
 const TURN_GAIN: f64 = 2.0;
+/// The robot counts as standing below this speed, m/s.
+const SETTLED_MPS: f64 = 0.02;
 /// Below this speed the robot turns on the spot towards the path instead of creeping.
 const MIN_SPEED_MPS: f64 = 0.03;
 /// ... when the path lies more than this off the heading.
@@ -34,9 +36,9 @@ const TURN_FIRST_RAD: f64 = 10.0 * std::f64::consts::PI / 180.0;
 const BACK_OFF_RAD: f64 = 120.0 * std::f64::consts::PI / 180.0;
 /// ... at up to this speed.
 const BACK_OFF_MPS: f64 = 0.3;
-/// How long the robot is given to react to an obstacle the prior map does not know (it may be
-/// moving): the robot keeps V_obs times this farther away from it.
-const MOVER_REACTION_S: f64 = 0.0;
+/// How long the robot is given to react to something that moved in: the robot keeps V_obs times
+/// this farther away from it.
+const MOVER_REACTION_S: f64 = 0.3;
 /// The planned path may be this much longer than the straight line before the goal counts as
 /// cut off (with [`DETOUR_SLACK_M`]): a path around the whole obstacle the goal is behind.
 const DETOUR_FACTOR: f64 = 1.5;
@@ -286,12 +288,16 @@ impl Leaf for Navigate {
         ctx.bb.set(self.keys.goal_distance, Value::Float(to_goal));
         ctx.bb.set(self.keys.blocked, Value::Bool(false));
 
-        // At the goal position: turn to its heading.
+        // At the goal position: turn to its heading. Coasting out of the tolerance (the last
+        // command held for a whole cycle) sends the robot back to the approach.
+        if self.state.turning && to_goal > p.tolerance {
+            self.state.turning = false;
+        }
         if self.state.turning || to_goal <= p.tolerance {
             self.state.turning = true;
             ctx.bb.set(self.keys.path_length, Value::Float(0.0));
             let err = wrap_angle(p.goal.rotation.angle() - pose.rotation.angle());
-            if err.abs() <= p.heading_tolerance {
+            if err.abs() <= p.heading_tolerance && odo.v_mps.abs() < SETTLED_MPS {
                 return self.finish(ctx, Status::Success);
             }
             let omega =
@@ -307,10 +313,9 @@ impl Leaf for Navigate {
         let factor = (p.plan_resolution / map.resolution).round().max(1.0) as usize;
         let coarse: Grid = within_horizon(map, prior, here, horizon).coarsened_max(factor);
         let mut cost = CostMap::new(&coarse, None, profile.drive.robot_radius_m + p.clearance);
-        // What the prior map does not explain may be moving: it may come V_obs closer while the
-        // robot reacts.
+        // Something that moved in may come V_obs closer while the robot reacts.
         let extra = profile.v_obs_mps * MOVER_REACTION_S;
-        for m in ctx.shared.unmapped_echoes() {
+        for m in ctx.shared.movers() {
             cost.keep_away(m, extra);
         }
         let path = plan(&cost, here, goal_at);
@@ -349,6 +354,13 @@ impl Leaf for Navigate {
                 return self.finish(ctx, Status::Failure);
             }
             ctx.say("no path to the goal: waiting for one to open");
+            // Waiting inside something's clearance (it came closer): step out of its way.
+            let cornered = coarse.cell_of(here).is_some_and(|(i, j)| !cost.free(coarse.index(i, j)));
+            if cornered && let Some((i, j)) = crate::nav::costmap::nearest_free(&cost, here) {
+                let out = coarse.center(i, j);
+                let bearing = wrap_angle((out - here).y.atan2((out - here).x) - pose.rotation.angle());
+                return back_off_or_turn(self, ctx, &coarse, &pose, out, bearing, &profile);
+            }
             return command(self, ctx, 0.0, 0.0);
         };
         self.state.no_path_s = 0.0;
@@ -356,20 +368,16 @@ impl Leaf for Navigate {
         // Follow: pure pursuit, slowing to stop at the goal and on sharp turns.
         let target = lookahead_point(&path, here, p.lookahead).unwrap_or(goal_at);
         let a = profile.drive.max_decel_mps2;
-        let v_stop = (2.0 * 0.8 * a * to_goal).sqrt();
+        // Stop at the goal although a command holds for a whole cycle (≈ the last one, dt):
+        // v·dt + v²/(2a) ≤ d.
+        let (ad, d) = (a * dt.max(0.0), (to_goal - 0.5 * p.tolerance).max(0.0));
+        let v_stop = -ad + (ad * ad + 2.0 * a * d).sqrt();
         let v = p.speed.min(profile.drive.top_speed_mps).min(v_stop);
         let bearing = wrap_angle((target - here).y.atan2((target - here).x) - pose.rotation.angle());
         let max_omega = profile.drive.max_omega_radps;
         let cornered = coarse.cell_of(here).is_some_and(|(i, j)| !cost.free(coarse.index(i, j)));
         if cornered && bearing.abs() > BACK_OFF_RAD {
-            // Too close to something (one walking in, say) with the way out behind: back off
-            // rather than turn on the spot in front of it.
-            let behind = pose.rotation.angle() + std::f64::consts::PI;
-            let room = free_range(&coarse, here, behind, 1.0, profile.drive.robot_radius_m, OCCUPIED);
-            let v_back = BACK_OFF_MPS.min((2.0 * a * (room - 0.05).max(0.0)).sqrt());
-            let flipped = Isometry2::new(pose.translation.vector, behind);
-            let (_, omega) = steer(&flipped, target, v_back, max_omega);
-            return command(self, ctx, -v_back, omega);
+            return back_off_or_turn(self, ctx, &coarse, &pose, target, bearing, &profile);
         }
         if v < MIN_SPEED_MPS && bearing.abs() > TURN_FIRST_RAD {
             // Blocked straight ahead (or told to stand): face the path on the spot.
@@ -408,6 +416,31 @@ fn within_horizon(map: &Grid, prior: &Grid, here: P2, horizon: f64) -> Grid {
         }
     }
     out
+}
+
+/// Too close to something (one walking in, say): with the way out (`target`, at `bearing` off
+/// the heading) behind, back off towards it as far as the room behind allows, rather than turn
+/// on the spot in front of it; otherwise turn towards it.
+fn back_off_or_turn(
+    leaf: &mut Navigate,
+    ctx: &mut TickCtx<'_>,
+    grid: &Grid,
+    pose: &Isometry2<f64>,
+    target: P2,
+    bearing: f64,
+    profile: &sparta_drivers::Profile,
+) -> Status {
+    let max_omega = profile.drive.max_omega_radps;
+    if bearing.abs() <= BACK_OFF_RAD {
+        return command(leaf, ctx, 0.0, (TURN_GAIN * bearing).clamp(-max_omega, max_omega));
+    }
+    let here = P2::from(pose.translation.vector);
+    let behind = pose.rotation.angle() + std::f64::consts::PI;
+    let room = free_range(grid, here, behind, 1.0, profile.drive.robot_radius_m, OCCUPIED);
+    let v_back = BACK_OFF_MPS.min((2.0 * profile.drive.max_decel_mps2 * (room - 0.05).max(0.0)).sqrt());
+    let flipped = Isometry2::new(pose.translation.vector, behind);
+    let (_, omega) = steer(&flipped, target, v_back, max_omega);
+    command(leaf, ctx, -v_back, omega)
 }
 
 /// Command the base; a refusal (pressed bumper) or link failure fails the leaf.

@@ -33,6 +33,8 @@ const EPS_R: f64 = 0.005;
 const CALIBRATION_DISTANCE_M: f64 = 10.0;
 /// Model error of a predicted range beyond the sensor's own noise, metres.
 const MODEL_SD_M: f64 = 0.03;
+/// Largest believable ∂range/∂position; a larger one is a beam jumping past a corner.
+const MAX_SLOPE: f64 = 3.0;
 /// Heading noise per radian turned.
 const TURN_SD: f64 = 0.02;
 
@@ -104,6 +106,12 @@ impl PoseFilter {
             }
             let Some(h) = predict(reading, x) else { continue };
             let Some(j) = jacobian(|d| predict(reading, x + d)) else { continue };
+            // A beam grazing a corner jumps between surfaces within the finite difference: the
+            // "slope" is then a step, not information (a range moves ~1 m per metre at most,
+            // and ~R per radian).
+            if j.x.abs().max(j.y.abs()) > MAX_SLOPE || j.z.abs() > MAX_SLOPE * sonar.max_range_m {
+                continue;
+            }
             let residual = z - h;
             let pj = self.cov * j;
             let s = j.dot(&pj) + r_var;

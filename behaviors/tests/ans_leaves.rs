@@ -1,0 +1,698 @@
+//! The Adaptive Navigation Strategy's leaves driven directly, as the tick loop drives them: built
+//! through the registry from their declarations, ticked with a blackboard, the shared scans and
+//! maps, and a robot — a [`MockRobot`] where a leaf only needs the profile and odometry, the
+//! simulator where it needs the world. Expectations are hand-computed from the SPARTA profile
+//! (radius 0.38 m, V_obs 0.5 m/s, a_max 1 m/s², v_top 0.85 m/s; a sonar costs 0.028 s, an
+//! infrared detector 0.0032 s, Δ + κ = 0.006 s).
+
+use nalgebra::{Isometry2, Vector2};
+use sparta_behaviors::fusion::{Grid, MapBuilder, Method, SensorModels};
+use sparta_behaviors::nav::PriorMap;
+use sparta_behaviors::{
+    Args, Blackboard, BlackboardLayout, Input, Key, Leaf, ParamDir, Registry, Shared, Status, TickCtx, Value,
+    ValueType,
+};
+use sparta_drivers::geometry::{P2, Polygon, Shape, wrap_angle};
+use sparta_drivers::hal::OdometryReading;
+use sparta_drivers::mock::{Call, MockRobot};
+use sparta_drivers::sim::Sim;
+use sparta_drivers::world::RobotPlacement;
+use sparta_drivers::{DriveBase, Profile, Robot, World};
+
+use Status::{Failure, Success};
+
+// ---------------------------------------------------------------------------------------------
+// Fixtures
+// ---------------------------------------------------------------------------------------------
+
+/// Builds leaves the way the engine does: every declared input not given takes its default,
+/// every fixed key is declared in one layout, so leaves share keys by name.
+struct Bench {
+    registry: Registry,
+    layout: BlackboardLayout,
+}
+
+impl Bench {
+    fn new() -> Self {
+        Self { registry: Registry::with_core(), layout: BlackboardLayout::new() }
+    }
+
+    /// The key `name` of type `ty` (declared if new).
+    fn key(&mut self, name: &str, ty: ValueType) -> Key {
+        self.layout.declare(name, ty).expect("one type per key")
+    }
+
+    /// Leaf `name` with `inputs`; the rest of its inputs at their defaults.
+    fn leaf(&mut self, name: &str, inputs: Vec<(&'static str, Input)>) -> Box<dyn Leaf> {
+        let spec = self.registry.get(name).unwrap_or_else(|| panic!("no leaf `{name}`")).clone();
+        let mut args = Args::new();
+        for p in spec.params {
+            match p.dir {
+                ParamDir::In => {
+                    let given = inputs.iter().find(|(n, _)| *n == p.name).map(|(_, i)| i.clone());
+                    let input = given
+                        .or_else(|| p.default.map(|d| Input::Literal(d.to_value())))
+                        .unwrap_or_else(|| panic!("`{name}` needs `{}`", p.name));
+                    args = args.with_input(p.name, input);
+                }
+                ParamDir::Out => panic!("no ANS leaf writes through an out parameter"),
+            }
+        }
+        for (n, _) in &inputs {
+            assert!(spec.param(n).is_some(), "`{name}` has no parameter `{n}`");
+        }
+        for k in spec.reads.iter().chain(spec.writes) {
+            args = args.with_fixed_key(k.name, self.key(k.name, k.ty));
+        }
+        (spec.factory)(&args).unwrap_or_else(|e| panic!("`{name}` refused its arguments: {e}"))
+    }
+
+    fn blackboard(&self) -> Blackboard {
+        Blackboard::new(self.layout.clone())
+    }
+}
+
+fn text(s: &str) -> Input {
+    Input::Literal(Value::Text(s.into()))
+}
+
+fn float(x: f64) -> Input {
+    Input::Literal(Value::Float(x))
+}
+
+fn int(i: i64) -> Input {
+    Input::Literal(Value::Int(i))
+}
+
+/// One tick: the status and the note the leaf left.
+fn tick(
+    leaf: &mut dyn Leaf,
+    bb: &mut Blackboard,
+    shared: &mut Shared,
+    robot: Option<&mut dyn Robot>,
+    dt: f64,
+    resumed: bool,
+) -> (Status, Option<String>) {
+    let mut note = None;
+    // Reborrow, so that the context may live shorter than the robot.
+    let robot = robot.map(|r| r as &mut dyn Robot);
+    let mut ctx = TickCtx { bb, dt, now: 0.0, resumed, note: &mut note, robot, shared };
+    let status = leaf.tick(&mut ctx);
+    (status, note)
+}
+
+fn float_at(bb: &Blackboard, name: &str) -> f64 {
+    bb.get_by_name(name).and_then(Value::as_f64).unwrap_or_else(|| panic!("`{name}` is not set"))
+}
+
+fn int_at(bb: &Blackboard, name: &str) -> i64 {
+    bb.get_by_name(name).and_then(Value::as_i64).unwrap_or_else(|| panic!("`{name}` is not set"))
+}
+
+/// A rectangle obstacle.
+fn rect(x0: f64, y0: f64, x1: f64, y1: f64) -> Shape {
+    Shape::Polygon(Polygon {
+        vertices: vec![P2::new(x0, y0), P2::new(x1, y0), P2::new(x1, y1), P2::new(x0, y1)],
+    })
+}
+
+/// An empty `w` × `h` room with the robot at (`x`, `y`) heading `heading`, its dead reckoning
+/// as exact as `odometry_error` says.
+fn room(w: f64, h: f64, (x, y, heading): (f64, f64, f64), odometry_error: f64) -> World {
+    World {
+        name: "ans_test_room".into(),
+        min: P2::new(0.0, 0.0),
+        max: P2::new(w, h),
+        obstacles: vec![],
+        unknown_obstacles: vec![],
+        moving_obstacles: vec![],
+        landmarks: vec![],
+        points_of_interest: vec![],
+        robot: RobotPlacement {
+            profile: "sparta".into(),
+            start: Isometry2::new(Vector2::new(x, y), heading),
+            odometry_error: Some(odometry_error),
+        },
+        mission: None,
+    }
+}
+
+/// An odometry reading at pose (x, y, heading), nothing driven yet.
+fn odometry_at(x: f64, y: f64, heading: f64) -> OdometryReading {
+    OdometryReading {
+        pose: Isometry2::new(Vector2::new(x, y), heading),
+        distance_m: 0.0,
+        v_mps: 0.0,
+        omega_radps: 0.0,
+    }
+}
+
+/// Shared state holding `world`'s prior map, as the tick loop sets it up.
+fn with_prior(world: &World) -> Shared {
+    let mut shared = Shared::default();
+    shared.prior = Some(PriorMap::from_world(world));
+    shared
+}
+
+fn close(a: f64, b: f64, tol: f64) -> bool {
+    (a - b).abs() <= tol
+}
+
+// ---------------------------------------------------------------------------------------------
+// abort
+// ---------------------------------------------------------------------------------------------
+
+#[test]
+fn abort_stops_the_base_fails_and_leaves_its_reason_as_the_note() {
+    let mut bench = Bench::new();
+    let mut leaf = bench.leaf("abort", vec![("reason", text("bumper contact: stopped"))]);
+    let mut bb = bench.blackboard();
+    let mut shared = Shared::default();
+
+    let mut robot = MockRobot::new();
+    robot.drive().command(0.4, 0.1).unwrap();
+    let (status, note) = tick(&mut *leaf, &mut bb, &mut shared, Some(&mut robot), 0.1, false);
+    assert_eq!(status, Failure);
+    assert_eq!(note.as_deref(), Some("bumper contact: stopped"));
+    assert_eq!(robot.stops(), 1);
+    assert_eq!(robot.motions().last(), Some(&Call::Stop), "the last motion is the stop");
+
+    // Without a robot (a tree test) it still fails with its reason.
+    let (status, note) = tick(&mut *leaf, &mut bb, &mut shared, None, 0.1, false);
+    assert_eq!((status, note.as_deref()), (Failure, Some("bumper contact: stopped")));
+}
+
+#[test]
+fn abort_brings_a_driving_simulated_robot_to_rest() {
+    let mut bench = Bench::new();
+    let mut leaf = bench.leaf("abort", vec![("reason", text("SID cycle overran its budget: stopped"))]);
+    let mut bb = bench.blackboard();
+    let mut shared = Shared::default();
+    let mut sim = Sim::new(room(8.0, 6.0, (1.0, 3.0, 0.0), 0.0), Profile::sparta(), 1);
+    sim.command(0.5, 0.0).unwrap();
+    sim.advance(1.0);
+    assert!(sim.speed() > 0.4, "driving before the abort: {} m/s", sim.speed());
+    let (status, note) = tick(&mut *leaf, &mut bb, &mut shared, Some(&mut sim), 0.1, false);
+    assert_eq!((status, note.as_deref()), (Failure, Some("SID cycle overran its budget: stopped")));
+    // Braking at 1 m/s² from ≤ 0.85 m/s takes under a second.
+    let (v0, x0) = (sim.speed(), sim.true_pose().translation.vector.x);
+    sim.advance(1.0);
+    assert_eq!(sim.speed(), 0.0);
+    let x1 = sim.true_pose().translation.vector.x;
+    // Braked at a_max = 1 m/s²: v0²/2a, not the v0 · 1 s it would have coasted.
+    assert!(x1 - x0 <= v0 * v0 / 2.0 + 0.01, "{:.3} m from {v0:.2} m/s", x1 - x0);
+    sim.advance(1.0);
+    assert_eq!(sim.true_pose().translation.vector.x, x1, "at rest");
+    assert_eq!(sim.stats().collisions, 0);
+}
+
+// ---------------------------------------------------------------------------------------------
+// select_level
+// ---------------------------------------------------------------------------------------------
+
+/// The SPARTA ladder: (level, sonar mask, infrared mask).
+const LEVEL_0: (i64, i64, i64) = (0, 0b1000_0011, 0);
+const LEVEL_1: (i64, i64, i64) = (1, 0b1100_0111, 0b1000_0011);
+const LEVEL_2: (i64, i64, i64) = (2, 0xFF, 0xFF);
+
+/// A `select_level` leaf with `inputs`, its blackboard, and the `wodf` key.
+fn select_level(inputs: Vec<(&'static str, Input)>) -> (Box<dyn Leaf>, Blackboard, Key) {
+    let mut bench = Bench::new();
+    let leaf = bench.leaf("select_level", inputs);
+    let wodf = bench.key("wodf", ValueType::Float);
+    (leaf, bench.blackboard(), wodf)
+}
+
+/// Feed `gs` to the leaf one per tick; the (level, sonar mask, ir mask) written after each.
+fn levels_for(leaf: &mut dyn Leaf, bb: &mut Blackboard, wodf: Key, gs: &[f64]) -> Vec<(i64, i64, i64)> {
+    let mut robot = MockRobot::new();
+    let mut shared = Shared::default();
+    gs.iter()
+        .map(|&g| {
+            bb.set(wodf, Value::Float(g));
+            let (status, note) = tick(leaf, bb, &mut shared, Some(&mut robot), 0.1, false);
+            assert_eq!(status, Success, "G = {g}: {note:?}");
+            (int_at(bb, "level"), int_at(bb, "sonar_mask"), int_at(bb, "ir_mask"))
+        })
+        .collect()
+}
+
+#[test]
+fn select_level_band_rule_takes_the_band_of_g_on_the_first_tick() {
+    // Edges at the defaults 0.04 and 0.12: G = 0.039 → 0, 0.041 → 1, 0.119 → 1, 0.121 → 2.
+    for (g, want) in [(0.0, LEVEL_0), (0.039, LEVEL_0), (0.041, LEVEL_1), (0.119, LEVEL_1), (0.121, LEVEL_2)]
+    {
+        let (mut leaf, mut bb, wodf) = select_level(vec![("rule", text("band"))]);
+        assert_eq!(levels_for(&mut *leaf, &mut bb, wodf, &[g]), vec![want], "G = {g}");
+    }
+    // `band` is also the default rule.
+    let (mut leaf, mut bb, wodf) = select_level(vec![]);
+    assert_eq!(levels_for(&mut *leaf, &mut bb, wodf, &[0.5]), vec![LEVEL_2]);
+}
+
+#[test]
+fn select_level_band_rule_does_not_flip_flop_within_the_hysteresis() {
+    // G hovers ±0.005 around the 0.04 edge, inside the 0.01 margin: from level 0 (first G 0.035)
+    // it never reaches 0.05, from level 1 (first G 0.045) never drops below 0.03.
+    let hover: Vec<f64> = (0..20).map(|k| if k % 2 == 0 { 0.035 } else { 0.045 }).collect();
+    let (mut leaf, mut bb, wodf) = select_level(vec![("rule", text("band"))]);
+    assert_eq!(levels_for(&mut *leaf, &mut bb, wodf, &hover), vec![LEVEL_0; 20]);
+    let (mut leaf, mut bb, wodf) = select_level(vec![("rule", text("band"))]);
+    let from_above: Vec<f64> = hover.iter().map(|g| 0.08 - g).collect(); // 0.045, 0.035, …
+    assert_eq!(levels_for(&mut *leaf, &mut bb, wodf, &from_above), vec![LEVEL_1; 20]);
+
+    // Past the margin it switches, both ways, and may jump two levels at once.
+    let (mut leaf, mut bb, wodf) = select_level(vec![("rule", text("band"))]);
+    let gs = [0.035, 0.049, 0.051, 0.031, 0.029, 0.2, 0.111, 0.109, 0.0];
+    let want = [LEVEL_0, LEVEL_0, LEVEL_1, LEVEL_1, LEVEL_0, LEVEL_2, LEVEL_2, LEVEL_1, LEVEL_0];
+    assert_eq!(levels_for(&mut *leaf, &mut bb, wodf, &gs), want);
+}
+
+#[test]
+fn select_level_band_rule_starts_afresh_after_a_halt() {
+    // Level 1 from G = 0.06; after a halt, G = 0.035 (inside level 1's margin) is taken as its
+    // own band, level 0, as on a first tick.
+    let (mut leaf, mut bb, wodf) = select_level(vec![("rule", text("band"))]);
+    assert_eq!(levels_for(&mut *leaf, &mut bb, wodf, &[0.06, 0.035]), vec![LEVEL_1, LEVEL_1]);
+    leaf.halt(None);
+    assert_eq!(levels_for(&mut *leaf, &mut bb, wodf, &[0.035]), vec![LEVEL_0]);
+}
+
+#[test]
+fn select_level_fixed_pins_a_level_and_clamps_to_the_top() {
+    let (mut leaf, mut bb, wodf) = select_level(vec![("rule", text("band")), ("fixed", int(1))]);
+    assert_eq!(levels_for(&mut *leaf, &mut bb, wodf, &[0.0, 0.9, 0.05]), vec![LEVEL_1; 3]);
+    let (mut leaf, mut bb, wodf) = select_level(vec![("rule", text("delta")), ("fixed", int(0))]);
+    assert_eq!(levels_for(&mut *leaf, &mut bb, wodf, &[0.0, 0.9]), vec![LEVEL_0; 2]);
+    let (mut leaf, mut bb, wodf) = select_level(vec![("rule", text("band")), ("fixed", int(7))]);
+    assert_eq!(levels_for(&mut *leaf, &mut bb, wodf, &[0.0]), vec![LEVEL_2], "7 is clamped to 2");
+
+    // `fixed` read from the blackboard, as trees/adaptive_nav.yaml does with `{fixed_level}`.
+    let mut bench = Bench::new();
+    let fixed = bench.key("fixed_level", ValueType::Int);
+    let mut leaf = bench.leaf("select_level", vec![("rule", text("band")), ("fixed", Input::Key(fixed))]);
+    let wodf = bench.key("wodf", ValueType::Float);
+    let mut bb = bench.blackboard();
+    bb.set(fixed, Value::Int(2));
+    assert_eq!(levels_for(&mut *leaf, &mut bb, wodf, &[0.0]), vec![LEVEL_2]);
+    bb.set(fixed, Value::Int(-1));
+    assert_eq!(levels_for(&mut *leaf, &mut bb, wodf, &[0.0]), vec![LEVEL_0], "−1 adapts again");
+}
+
+#[test]
+fn select_level_delta_rule_starts_sparsest_and_steps_one_level_per_change() {
+    // Λ⁺ = 0.02, Λ⁻ = −0.02 (defaults). G: 0.5 (first: level 0 whatever G is), +0.03 → 1,
+    // +0.03 → 2, +0.03 → 2 (top), +0.01 → 2, −0.11 → 1 (one step only), −0.01 → 1, −0.03 → 0,
+    // −0.3 → 0 (bottom), +0.5 → 1 (one step only).
+    let (mut leaf, mut bb, wodf) = select_level(vec![("rule", text("delta"))]);
+    let gs = [0.5, 0.53, 0.56, 0.59, 0.6, 0.49, 0.48, 0.45, 0.15, 0.65];
+    let want = [LEVEL_0, LEVEL_1, LEVEL_2, LEVEL_2, LEVEL_2, LEVEL_1, LEVEL_1, LEVEL_0, LEVEL_0, LEVEL_1];
+    assert_eq!(levels_for(&mut *leaf, &mut bb, wodf, &gs), want);
+
+    // A slow drift (ΔG = 0.01 < Λ⁺ each cycle) never leaves level 0, even far above the bands.
+    let (mut leaf, mut bb, wodf) = select_level(vec![("rule", text("delta"))]);
+    let drift: Vec<f64> = (0..30).map(|k| k as f64 * 0.01).collect();
+    assert_eq!(levels_for(&mut *leaf, &mut bb, wodf, &drift), vec![LEVEL_0; 30]);
+}
+
+#[test]
+fn select_level_fails_with_a_note_without_a_wodf_or_a_robot() {
+    let (mut leaf, mut bb, wodf) = select_level(vec![("rule", text("band"))]);
+    let mut shared = Shared::default();
+    let mut robot = MockRobot::new();
+    let (status, note) = tick(&mut *leaf, &mut bb, &mut shared, Some(&mut robot), 0.1, false);
+    assert_eq!(status, Failure);
+    let note = note.unwrap_or_default();
+    assert!(note.contains("wodf") && note.contains("assess"), "{note}");
+    assert!(bb.get_by_name("level").is_none(), "nothing written");
+
+    bb.set(wodf, Value::Float(0.1));
+    let (status, note) = tick(&mut *leaf, &mut bb, &mut shared, None, 0.1, false);
+    assert_eq!((status, note.as_deref()), (Failure, Some("no robot is attached to this run")));
+}
+
+// ---------------------------------------------------------------------------------------------
+// assess
+// ---------------------------------------------------------------------------------------------
+
+/// A 10 × 10 m prior map with a known 1 × 2 m box whose near face is at x = 2.0 (y 4–6), and
+/// a navigation map over it with nothing fused yet (so it equals the rasterized prior).
+fn assess_world() -> Shared {
+    let mut world = room(10.0, 10.0, (1.0, 5.0, 0.0), 0.0);
+    world.obstacles.push(rect(2.0, 4.0, 3.0, 6.0));
+    let blank = Grid::covering(P2::new(0.0, 0.0), P2::new(10.0, 10.0), 0.05, 0.5);
+    let models = SensorModels::from_profile(&Profile::sparta(), 0.05);
+    let mut shared = with_prior(&world);
+    shared.map = Some(MapBuilder::new(Method::UtIr, blank, models));
+    shared
+}
+
+/// Tick `assess` with `inputs` once at odometry pose (x, y, heading); the blackboard after.
+fn assess_at(
+    shared: &mut Shared,
+    inputs: Vec<(&'static str, Input)>,
+    (x, y, heading): (f64, f64, f64),
+) -> Blackboard {
+    let mut bench = Bench::new();
+    let mut leaf = bench.leaf("assess", inputs);
+    let mut bb = bench.blackboard();
+    let mut robot = MockRobot::new().with_odometry(odometry_at(x, y, heading));
+    let (status, note) = tick(&mut *leaf, &mut bb, shared, Some(&mut robot), 0.1, false);
+    assert_eq!(status, Success, "{note:?}");
+    bb
+}
+
+/// Level 0's masks as inputs.
+fn level_0_masks() -> Vec<(&'static str, Input)> {
+    vec![("sonar_mask", int(LEVEL_0.1)), ("ir_mask", int(LEVEL_0.2))]
+}
+
+#[test]
+fn assess_free_range_and_braking_speed_in_front_of_a_box() {
+    // Robot at (1.01, 5.01) heading 0: cell (20, 100) of 5 cm cells. The box face at x = 2.0
+    // marks the cells whose centre is within half a diagonal (0.035 m) of it: the first column
+    // is i = 39 (centre 1.975). Straight ahead (no lateral offset) the disc of radius 0.38
+    // touches it after 19 cells · 0.05 − 0.38 = 0.57 m; off-axis rows touch later. γ_s =
+    // min(R_s = 1.5, 0.57) = 0.57 m.
+    let mut shared = assess_world();
+    let bb = assess_at(&mut shared, level_0_masks(), (1.01, 5.01, 0.0));
+    let gamma = float_at(&bb, "gamma_s_m");
+    assert!(close(gamma, 0.57, 1e-9), "γ_s = {gamma}");
+    // μ of level 0: 3 sonars · 0.028 + 0.006 = 0.090 s.
+    assert!(close(float_at(&bb, "mu_s"), 0.090, 1e-12));
+    // Braking law: b = a μ + V_obs = 0.59, slack = γ_s − V_obs μ = 0.525, c = 2 a slack = 1.05,
+    // v = −0.59 + √(0.59² + 1.05) = −0.59 + √1.3981 = 0.592413…
+    let v = float_at(&bb, "v_max_mps");
+    assert!(close(v, -0.59 + 1.3981f64.sqrt(), 1e-9), "v_max = {v}");
+    assert!(close(v, 0.592413, 1e-6), "v_max = {v}");
+    // It satisfies v μ + v²/2a + V_obs (μ + v/a) = γ_s.
+    assert!(close(v * 0.09 + v * v / 2.0 + 0.5 * (0.09 + v), 0.57, 1e-9));
+
+    // The full ring costs 8 · 0.028 + 8 · 0.0032 + 0.006 = 0.2556 s: b = 0.7556, slack =
+    // 0.57 − 0.1278 = 0.4422, c = 0.8844, v = −0.7556 + √(0.7556² + 0.8844) = 0.450777…
+    let bb = assess_at(&mut shared, vec![], (1.01, 5.01, 0.0));
+    assert!(close(float_at(&bb, "mu_s"), 0.2556, 1e-12));
+    let v = float_at(&bb, "v_max_mps");
+    assert!(close(v, -0.7556 + (0.7556f64.powi(2) + 0.8844).sqrt(), 1e-9), "v_max = {v}");
+
+    // The seed law (Prop. 4.1): 0.57 / 0.09 − 0.5 = 5.83 m/s, clamped to v_top = 0.85.
+    let mut inputs = level_0_masks();
+    inputs.push(("law", text("seed")));
+    let bb = assess_at(&mut shared, inputs, (1.01, 5.01, 0.0));
+    assert_eq!(float_at(&bb, "v_max_mps"), 0.85);
+    // ... and with γ_s = 0.57 over the full ring: 0.57 / 0.2556 − 0.5 = 1.73 → 0.85 too; at
+    // R_s = 0.3 (γ_s = min(0.3, 0.57) = 0.3): 0.3 / 0.2556 − 0.5 = 0.67371…
+    let bb = assess_at(&mut shared, vec![("law", text("seed")), ("radius_m", float(0.3))], (1.01, 5.01, 0.0));
+    assert!(close(float_at(&bb, "gamma_s_m"), 0.3, 1e-12));
+    assert!(close(float_at(&bb, "v_max_mps"), 0.3 / 0.2556 - 0.5, 1e-9));
+}
+
+#[test]
+fn assess_sees_the_box_ahead_not_behind_and_not_in_open_floor() {
+    let mut shared = assess_world();
+    // Facing the box: G is the printed eq. 4.11 over the navigation map (the leaf uses the
+    // trigonometry-free kernel), and more than when the box is behind (heading π).
+    let ahead = assess_at(&mut shared, level_0_masks(), (1.01, 5.01, 0.0));
+    let map = shared.last_nav_map().expect("assess built the navigation map").clone();
+    let g_ahead = float_at(&ahead, "wodf");
+    let printed = sparta_behaviors::ans::wodf(&map, P2::new(1.01, 5.01), 0.0, 1.5);
+    assert!(close(g_ahead, printed, 1e-9), "{g_ahead} vs eq. 4.11 {printed}");
+    let behind = assess_at(&mut shared, level_0_masks(), (1.01, 5.01, std::f64::consts::PI));
+    let g_behind = float_at(&behind, "wodf");
+    assert!(g_ahead > 0.05 && g_behind > 0.0 && g_ahead > 2.0 * g_behind, "{g_ahead} vs {g_behind}");
+    // Facing away, the box does not count; the wall x = 0 does: column 0 (centre 0.025) lies
+    // inside the walls' half-diagonal band, 20 cells behind: γ_s = 20 · 0.05 − 0.38 = 0.62 m, and
+    // at level 0 b = 0.59, slack = 0.62 − 0.045 = 0.575, c = 1.15: v = −0.59 + √1.4981.
+    assert!(close(float_at(&behind, "gamma_s_m"), 0.62, 1e-9), "{}", float_at(&behind, "gamma_s_m"));
+    assert!(close(float_at(&behind, "v_max_mps"), -0.59 + 1.4981f64.sqrt(), 1e-9));
+    // Heading 90°, the box (0.965 m to the side, beyond the radius) and the walls (5 m ahead)
+    // leave the range at R_s = 1.5 m; the braking law at level 0 (slack = 1.5 − 0.045, c = 2.91:
+    // −0.59 + √3.2581 = 1.215 m/s) is clamped to v_top.
+    let up = assess_at(&mut shared, level_0_masks(), (1.01, 5.01, std::f64::consts::FRAC_PI_2));
+    assert_eq!(float_at(&up, "gamma_s_m"), 1.5);
+    assert_eq!(float_at(&up, "v_max_mps"), 0.85);
+
+    // In open floor (more than R_s from the box and the walls) every cell of the disc is 0.
+    let open = assess_at(&mut shared, level_0_masks(), (7.01, 2.01, 0.3));
+    assert_eq!(float_at(&open, "wodf"), 0.0);
+    assert_eq!(float_at(&open, "gamma_s_m"), 1.5);
+}
+
+#[test]
+fn assess_fails_with_a_note_without_a_map() {
+    let mut bench = Bench::new();
+    let mut leaf = bench.leaf("assess", vec![]);
+    let mut bb = bench.blackboard();
+    let mut shared = Shared::default();
+    let mut robot = MockRobot::new();
+    let (status, note) = tick(&mut *leaf, &mut bb, &mut shared, Some(&mut robot), 0.1, false);
+    assert_eq!(status, Failure);
+    assert!(note.unwrap_or_default().contains("no navigation map"));
+    assert!(bb.get_by_name("v_max_mps").is_none());
+}
+
+// ---------------------------------------------------------------------------------------------
+// localize
+// ---------------------------------------------------------------------------------------------
+
+/// A localizing run: a 6 × 4 m room with a known pillar (x 3.0–3.4, y 3.2–4.0), the robot at
+/// (1, 2) heading 0 with 5 % odometry error, its estimate put 0.2 m off in x (a deliberate error
+/// in the correction). Every cycle commands `speed_mps` straight on, then ticks sense (the full
+/// ring) and localize.
+struct Localizing {
+    sim: Sim,
+    shared: Shared,
+    sense: Box<dyn Leaf>,
+    localize: Box<dyn Leaf>,
+    bb: Blackboard,
+    dt: f64,
+}
+
+impl Localizing {
+    fn new() -> Self {
+        let mut world = room(6.0, 4.0, (1.0, 2.0, 0.0), 0.05);
+        world.obstacles.push(rect(3.0, 3.2, 3.4, 4.0));
+        let mut shared = with_prior(&world);
+        shared.pose_correction = Isometry2::new(Vector2::new(0.2, 0.0), 0.0);
+        let mut bench = Bench::new();
+        let (sense, localize) = (bench.leaf("sense", vec![]), bench.leaf("localize", vec![]));
+        let sim = Sim::new(world, Profile::sparta(), 3);
+        Self { sim, shared, sense, localize, bb: bench.blackboard(), dt: 0.0 }
+    }
+
+    /// `n` cycles at `speed_mps`: per cycle the readings that matched and the σ written.
+    fn cycles(&mut self, n: usize, speed_mps: f64) -> Vec<(i64, f64)> {
+        (0..n)
+            .map(|_| {
+                self.sim.command(speed_mps, 0.0).unwrap();
+                for leaf in [&mut self.sense, &mut self.localize] {
+                    let (status, note) = tick(
+                        &mut **leaf,
+                        &mut self.bb,
+                        &mut self.shared,
+                        Some(&mut self.sim),
+                        self.dt,
+                        false,
+                    );
+                    assert_eq!(status, Success, "{note:?}");
+                }
+                self.dt = self.sim.end_cycle();
+                (int_at(&self.bb, "localize_matches"), float_at(&self.bb, "pose_sd_m"))
+            })
+            .collect()
+    }
+
+    /// The position error of the pose estimate against the simulator's truth, metres.
+    fn error(&mut self) -> f64 {
+        let odometry = self.sim.odometry().unwrap().pose;
+        (self.shared.pose(&odometry).translation.vector - self.sim.true_pose().translation.vector).norm()
+    }
+}
+
+#[test]
+fn localize_pulls_a_displaced_estimate_back_onto_the_walls() {
+    // The filter starts certain of the start pose, so it corrects only once driving has made it
+    // uncertain; 40 cycles at 0.3 m/s drive about 2.9 m.
+    let mut run = Localizing::new();
+    let before = run.error();
+    assert!(close(before, 0.2, 1e-9), "{before}");
+    let cycles = run.cycles(40, 0.3);
+    let after = run.error();
+    let driven = run.sim.stats().distance_m;
+    assert!(driven > 2.0, "drove {driven} m");
+    assert!(cycles.iter().all(|(matches, _)| *matches > 0), "a scan matched nothing: {cycles:?}");
+    assert!(after < 0.03, "error {before:.3} m → {after:.3} m after {driven:.2} m");
+    let sd = cycles.last().unwrap().1;
+    assert!(sd > 0.0 && sd < 0.1, "σ = {sd}");
+}
+
+#[test]
+fn localize_does_not_claim_more_certainty_than_a_cycle_of_readings_gives() {
+    // The drive above. Driving steadily past the same walls, σ changes little from one cycle to
+    // the next once the first corrections are in (0.013–0.027 m); at x ≈ 3.8 m it drops from
+    // 0.027 to 0.003 m for one cycle and is back at 0.026 m the next: sonar 3 (135°) grazes the
+    // pillar's corner (3.4, 3.2), its predicted range jumps 1.26 → 2.21 m within the ±1 cm
+    // finite-difference step, and the filter takes that for a 48× sharper measurement.
+    let sds: Vec<f64> = Localizing::new().cycles(40, 0.3).into_iter().map(|(_, sd)| sd).collect();
+    for (t, w) in sds.windows(2).enumerate().skip(10) {
+        assert!(w[1] >= 0.5 * w[0], "cycle {}: σ {:.4} → {:.4} m", t + 2, w[0], w[1]);
+    }
+}
+
+#[test]
+fn localize_trusts_the_start_pose_until_the_robot_drives() {
+    // P starts at 0 and grows only with distance driven: a robot that stands keeps whatever
+    // error its estimate has, however many walls it sees.
+    let mut run = Localizing::new();
+    let cycles = run.cycles(10, 0.0);
+    assert!(close(run.error(), 0.2, 1e-9), "{}", run.error());
+    assert!(cycles.iter().all(|&(_, sd)| sd == 0.0), "{cycles:?}");
+}
+
+#[test]
+fn localize_fails_with_a_note_without_a_prior_map_or_a_scan() {
+    let world = room(6.0, 4.0, (1.0, 2.0, 0.0), 0.0);
+    let mut sim = Sim::new(world.clone(), Profile::sparta(), 3);
+    let mut bench = Bench::new();
+    let mut sense = bench.leaf("sense", vec![]);
+    let mut localize = bench.leaf("localize", vec![]);
+    let mut bb = bench.blackboard();
+
+    let mut shared = Shared::default();
+    assert_eq!(tick(&mut *sense, &mut bb, &mut shared, Some(&mut sim), 0.0, false).0, Success);
+    let (status, note) = tick(&mut *localize, &mut bb, &mut shared, Some(&mut sim), 0.0, false);
+    assert_eq!((status, note.as_deref()), (Failure, Some("no prior map to localize against")));
+    assert_eq!(shared.pose_correction, Isometry2::identity());
+
+    let mut shared = with_prior(&world);
+    let (status, note) = tick(&mut *localize, &mut bb, &mut shared, Some(&mut sim), 0.0, false);
+    assert_eq!(status, Failure);
+    assert!(note.unwrap_or_default().contains("no scan"));
+}
+
+// ---------------------------------------------------------------------------------------------
+// navigate, end to end on the simulator
+// ---------------------------------------------------------------------------------------------
+
+/// The result of a simulated drive.
+struct Drive {
+    status: Status,
+    note: Option<String>,
+    ticks: usize,
+    sim: Sim,
+    shared: Shared,
+    bb: Blackboard,
+}
+
+/// Run sense → fuse → assess → navigate (to `goal`, at assess's safe speed, with `extra` inputs)
+/// in `world` as the tick loop does, until navigate finishes or `max_ticks` pass.
+fn drive(world: World, goal: [f64; 3], extra: Vec<(&'static str, Input)>, max_ticks: usize) -> Drive {
+    let mut bench = Bench::new();
+    let mut sense = bench.leaf("sense", vec![]);
+    let mut fuse = bench.leaf("fuse", vec![]);
+    let mut assess = bench.leaf("assess", vec![]);
+    let v_max = bench.key("v_max_mps", ValueType::Float);
+    let mut inputs =
+        vec![("goal", Input::Literal(Value::Numbers(goal.to_vec()))), ("speed_mps", Input::Key(v_max))];
+    inputs.extend(extra);
+    let mut navigate = bench.leaf("navigate", inputs);
+    let mut bb = bench.blackboard();
+    let mut shared = with_prior(&world);
+    let mut sim = Sim::new(world, Profile::sparta(), 11);
+    let (mut dt, mut resumed) = (0.0, false);
+    for ticks in 1..=max_ticks {
+        for leaf in [&mut sense, &mut fuse, &mut assess] {
+            let (status, note) = tick(&mut **leaf, &mut bb, &mut shared, Some(&mut sim), dt, false);
+            assert_eq!(status, Success, "tick {ticks}: {note:?}");
+        }
+        let (status, note) = tick(&mut *navigate, &mut bb, &mut shared, Some(&mut sim), dt, resumed);
+        if status.is_done() {
+            return Drive { status, note, ticks, sim, shared, bb };
+        }
+        resumed = true;
+        dt = sim.end_cycle();
+    }
+    panic!("navigate still running after {max_ticks} ticks at {:?}", sim.true_pose());
+}
+
+/// 8 × 6 m, from (1, 3) heading 0; a 1 × 1 m box the prior map does not know sits on the
+/// straight line to (7, 3), at x 3.5–4.5. Exact odometry.
+fn box_room() -> World {
+    let mut world = room(8.0, 6.0, (1.0, 3.0, 0.0), 0.0);
+    world.unknown_obstacles.push(rect(3.5, 2.5, 4.5, 3.5));
+    world
+}
+
+/// Distance of `pose` from the goal's position, metres, and its heading error, degrees.
+fn off_goal(pose: Isometry2<f64>, goal: [f64; 3]) -> (f64, f64) {
+    let off = (pose.translation.vector - Vector2::new(goal[0], goal[1])).norm();
+    (off, wrap_angle(pose.rotation.angle() - goal[2]).abs().to_degrees())
+}
+
+#[test]
+fn navigate_drives_round_an_unknown_box_to_the_goal_without_touching_it() {
+    let goal = [7.0, 3.0, std::f64::consts::FRAC_PI_2];
+    let mut d = drive(box_room(), goal, vec![], 400);
+    assert_eq!(d.status, Success, "{:?}", d.note);
+    let truth = d.sim.true_pose();
+    let estimate = d.shared.pose(&d.sim.odometry().unwrap().pose);
+    assert!((truth.translation.vector - estimate.translation.vector).norm() < 1e-3, "exact odometry");
+    for (what, pose) in [("true", truth), ("estimated", estimate)] {
+        let (off, heading) = off_goal(pose, goal);
+        assert!(off <= 0.1 + 1e-9, "{what} pose {off:.3} m from the goal (tolerance 0.1 m)");
+        assert!(heading <= 2.0 + 1e-6, "{what} heading {heading:.2}° off");
+    }
+    let stats = d.sim.stats();
+    assert_eq!(stats.collisions, 0, "touched something: min clearance {:.3} m", stats.min_clearance_m);
+    assert!(stats.min_clearance_m > 0.0);
+    // It went round the box: more than the 6 m straight line, and not absurdly more.
+    assert!(stats.distance_m > 6.05 && stats.distance_m < 9.0, "drove {:.2} m", stats.distance_m);
+    assert_eq!(d.bb.get_by_name("goal_blocked"), Some(&Value::Bool(false)));
+    // It stopped the base at the end.
+    d.sim.advance(1.0);
+    assert_eq!(d.sim.speed(), 0.0);
+}
+
+#[test]
+fn navigate_comes_to_rest_within_its_tolerance() {
+    // The doc: "Within `tolerance_m` it turns to the goal heading and succeeds." On success the
+    // written distance and, once the base has braked, the true pose must be within 0.1 m.
+    for heading in [0.0, std::f64::consts::FRAC_PI_2] {
+        let goal = [7.0, 3.0, heading];
+        let mut d = drive(box_room(), goal, vec![], 400);
+        assert_eq!(d.status, Success, "{:?}", d.note);
+        let written = float_at(&d.bb, "goal_distance_m");
+        d.sim.advance(2.0);
+        let (off, _) = off_goal(d.sim.true_pose(), goal);
+        assert!(
+            written <= 0.1 && off <= 0.1,
+            "goal heading {heading}: succeeded {written:.3} m from the goal, came to rest {off:.3} m from it"
+        );
+    }
+}
+
+#[test]
+fn navigate_gives_up_with_a_note_on_an_enclosed_goal_after_its_patience() {
+    // The goal (6, 3) sits in a closed pen of four known walls (inside 4.8–7.2 × 1.8–4.2): no
+    // path exists. With exact odometry σ = 0, so there is no target zone to stop in either.
+    let mut world = room(8.0, 6.0, (1.0, 3.0, 0.0), 0.0);
+    world.obstacles.extend([
+        rect(4.6, 1.6, 7.4, 1.8),
+        rect(4.6, 4.2, 7.4, 4.4),
+        rect(4.6, 1.8, 4.8, 4.2),
+        rect(7.2, 1.8, 7.4, 4.2),
+    ]);
+    let d = drive(world, [6.0, 3.0, 0.0], vec![("patience_s", float(2.0))], 100);
+    assert_eq!(d.status, Failure);
+    let note = d.note.unwrap_or_default();
+    assert!(note.starts_with("no path to the goal for"), "{note}");
+    // Each cycle fires the full ring, μ = 0.2556 s; the leaf fails at the first tick whose
+    // accumulated dt exceeds 2 s. The first tick has dt = 0, so that is tick 1 + ⌈2 / 0.2556⌉
+    // = tick 9 (8 · 0.2556 = 2.04 s).
+    assert_eq!(d.ticks, 9, "{note}");
+    assert!(note.contains("2.0 s"), "{note}");
+    let stats = d.sim.stats();
+    assert!(stats.distance_m < 1e-9, "it waited in place, drove {} m", stats.distance_m);
+    assert_eq!(stats.collisions, 0);
+    assert_eq!(d.bb.get_by_name("path_length_m"), Some(&Value::Float(-1.0)));
+}
