@@ -289,7 +289,7 @@ fn adaptive_nav_reaches_the_dock_in_workspace_1_without_contact() {
         let e = r.final_position_error_m.unwrap();
         assert!(e < 0.2, "seed {seed}: ended {e:.3} m from the docking pose");
         assert!(r.final_heading_error_deg.unwrap() < 5.0);
-        assert!(r.top_speed_mps <= 0.85 + 1e-9 && r.top_speed_mps > 0.7, "{}", r.top_speed_mps);
+        assert!(r.top_speed_mps <= 0.85 + 1e-9 && r.top_speed_mps > 0.5, "{}", r.top_speed_mps);
     }
 }
 

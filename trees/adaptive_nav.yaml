@@ -12,6 +12,7 @@ blackboard:
   fixed_level: -1            # -1: adapt (ANS); 0, 1, 2 pin a sensing level (the baselines)
   switching_rule: band       # Table 4.1 as G bands (`band`) or as printed, on ΔG (`delta`)
   level: 2                   # the first cycle looks all round
+  at_least: 0                # a floor under the adaptive level (a sign of danger raises it)
   sonar_mask: 255
   ir_mask: 255
   busy_at: 0.08              # G from which the robot senses more (level 1) ...
@@ -48,6 +49,10 @@ trees:
       - name: assess
         action: assess
         with: { sonar_mask: "{sonar_mask}", ir_mask: "{ir_mask}", law: braking }
+      - name: danger_sign          # an echo nothing known explains, near: something moved in
+        if: { check: "movers_near > 0" }
+        then: { action: set, with: { key: at_least, value: 2 } }
+        else: { action: set, with: { key: at_least, value: 0 } }
       - name: choose_sensing       # Table 4.1, by `switching_rule` (band: G bands with hysteresis)
         action: select_level
         with:
@@ -56,9 +61,10 @@ trees:
           cluttered_at: "{cluttered_at}"
           hysteresis: 0.01
           fixed: "{fixed_level}"
+          at_least: "{at_least}"
       - name: rules
         if: { check: "level == 0" }
-        # Rule 1: no sign of danger → top speed (within the safe speed of the sparse sensing).
+        # Rule 1: no sign of danger (sparse sensing chosen, nothing unexplained near) → top speed (within the safe speed of the sparse sensing).
         then: { action: set, with: { key: speed_cap_mps, value: "{clear_speed_mps}" } }
         # Rule 2: clutter → a better map (the richer level chosen above) and a lower speed.
         else:

@@ -300,6 +300,25 @@ fn select_level_fixed_pins_a_level_and_clamps_to_the_top() {
 }
 
 #[test]
+fn select_level_at_least_raises_the_adaptive_choice_but_not_a_pinned_one() {
+    let mut bench = Bench::new();
+    let floor = bench.key("at_least", ValueType::Int);
+    let mut leaf = bench.leaf("select_level", vec![("rule", text("band")), ("at_least", Input::Key(floor))]);
+    let wodf = bench.key("wodf", ValueType::Float);
+    let mut bb = bench.blackboard();
+    bb.set(floor, Value::Int(2));
+    // Open floor (band 0) with a floor of 2: the full ring.
+    assert_eq!(levels_for(&mut *leaf, &mut bb, wodf, &[0.0]), vec![LEVEL_2]);
+    // The floor lifted, the rule's own level (0) shows again: no hysteresis was built up at 2.
+    bb.set(floor, Value::Int(0));
+    assert_eq!(levels_for(&mut *leaf, &mut bb, wodf, &[0.0]), vec![LEVEL_0]);
+    // A pinned level ignores the floor (the fixed-sensing baselines stay fixed).
+    let (mut leaf, mut bb, wodf) =
+        select_level(vec![("rule", text("band")), ("fixed", int(0)), ("at_least", int(2))]);
+    assert_eq!(levels_for(&mut *leaf, &mut bb, wodf, &[0.0]), vec![LEVEL_0]);
+}
+
+#[test]
 fn select_level_delta_rule_starts_sparsest_and_steps_one_level_per_change() {
     // Λ⁺ = 0.02, Λ⁻ = −0.02 (defaults). G: 0.5 (first: level 0 whatever G is), +0.03 → 1,
     // +0.03 → 2, +0.03 → 2 (top), +0.01 → 2, −0.11 → 1 (one step only), −0.01 → 1, −0.03 → 0,

@@ -93,16 +93,21 @@ tests:
       ticks: 1
       ticked: { "main/cycle_within_budget/abort": 1, sense: 0 }
 
-  - name: without_cycle_s_the_budget_guard_aborts
-    # The check fails when a key it reads is not set: a tick loop that does not publish
-    # `cycle_s` (no robot attached) trips the overrun guard on the first tick.
+  - name: before_any_cycle_has_run_the_budget_guard_passes
+    # The tree starts `cycle_s` at 0, so a tick loop that does not publish it (no robot
+    # attached) does not trip the overrun guard.
     substitute:
       bumper_pressed: { returns: failure }
+      sense: { returns: success }
+      localize: { returns: success }
+      fuse: { returns: success }
+      assess: { returns: success, writes: { wodf: 0.01 } }
+      select_level: { returns: success, writes: { level: 0, sonar_mask: 131, ir_mask: 0 } }
       navigate: { returns: success }
     expect:
-      status: failure
+      status: success
       ticks: 1
-      ticked: { "main/cycle_within_budget/abort": 1, sense: 0 }
+      ticked: { "main/cycle_within_budget/abort": 0, sense: 1 }
 
   - name: level_0_drives_at_the_clear_speed
     blackboard: { cycle_s: 0.09, speed_cap_mps: 0.0 }

@@ -46,6 +46,14 @@ pub fn specs() -> Vec<LeafSpec> {
                     doc: "infrared detectors the cycle fires",
                 },
                 ParamSpec {
+                    name: "danger_radius_m",
+                    dir: ParamDir::In,
+                    ty: ValueType::Float,
+                    unit: "m",
+                    default: Some(Literal::Float(2.5)),
+                    doc: "how near an unexplained echo counts in `movers_near`",
+                },
+                ParamSpec {
                     name: "law",
                     dir: ParamDir::In,
                     ty: ValueType::Text,
@@ -61,6 +69,11 @@ pub fn specs() -> Vec<LeafSpec> {
             KeySpec { name: "gamma_s_m", ty: ValueType::Float, doc: "free range ahead γ_s, m" },
             KeySpec { name: "mu_s", ty: ValueType::Float, doc: "SID cycle time of the sensing, s" },
             KeySpec { name: "v_max_mps", ty: ValueType::Float, doc: "safe speed, m/s" },
+            KeySpec {
+                name: "movers_near",
+                ty: ValueType::Int,
+                doc: "echoes within `danger_radius_m` that nothing known explains (something moved in)",
+            },
         ],
         factory: |args: &Args| {
             let law = match args.literal("law")? {
@@ -79,6 +92,8 @@ pub fn specs() -> Vec<LeafSpec> {
                     args.fixed_key("mu_s")?,
                     args.fixed_key("v_max_mps")?,
                 ],
+                movers_near: args.fixed_key("movers_near")?,
+                danger_radius: args.input("danger_radius_m")?,
                 kernel: None,
             }))
         },
@@ -91,6 +106,8 @@ struct Assess {
     ir_mask: Input,
     law: SpeedLaw,
     keys: [Key; 4],
+    movers_near: Key,
+    danger_radius: Input,
     kernel: Option<WodfKernel>,
 }
 
@@ -140,6 +157,9 @@ impl Leaf for Assess {
         for (k, x) in self.keys.iter().zip([g, gamma, mu, v]) {
             ctx.bb.set(*k, Value::Float(x));
         }
+        let danger = self.danger_radius.f64(ctx.bb).unwrap_or(0.0);
+        let near = ctx.shared.movers().filter(|p| (p - m).norm() <= danger).count();
+        ctx.bb.set(self.movers_near, Value::Int(near as i64));
         Status::Success
     }
 }

@@ -21,7 +21,7 @@ pub fn specs() -> Vec<LeafSpec> {
               `rule: band` (the default) partitions G at `busy_at` and `cluttered_at` with \
               `hysteresis`; `rule: delta` is Table 4.1 as printed (ΔG ≥ `up` one level up, \
               ΔG ≤ `down` one level down); like every input it may be read from the blackboard \
-              (`rule: \"{switching_rule}\"`). `fixed` ≥ 0 pins a level (the fixed-sensing \
+              (`rule: \"{switching_rule}\"`). `at_least` puts a floor under the adaptive choice; `fixed` ≥ 0 pins a level (the fixed-sensing \
               baselines). Succeeds; fails without a robot or a WODF, or on an unknown rule.",
         params: &const {
             [
@@ -42,6 +42,7 @@ pub fn specs() -> Vec<LeafSpec> {
                 param("up", ValueType::Float, Literal::Float(0.02), "delta rule: Λ⁺"),
                 param("down", ValueType::Float, Literal::Float(-0.02), "delta rule: Λ⁻ (signed)"),
                 param("fixed", ValueType::Int, Literal::Int(-1), "≥ 0: always this level; −1: adapt"),
+                param("at_least", ValueType::Int, Literal::Int(0), "adapting, never below this level"),
             ]
         },
         reads: &[KeySpec { name: "wodf", ty: ValueType::Float, doc: "written by `assess`" }],
@@ -64,6 +65,7 @@ pub fn specs() -> Vec<LeafSpec> {
                 up: args.input("up")?,
                 down: args.input("down")?,
                 fixed: args.input("fixed")?,
+                at_least: args.input("at_least")?,
                 wodf: args.fixed_key("wodf")?,
                 keys: [args.fixed_key("level")?, args.fixed_key("sonar_mask")?, args.fixed_key("ir_mask")?],
                 levels: None,
@@ -102,6 +104,7 @@ struct SelectLevel {
     up: Input,
     down: Input,
     fixed: Input,
+    at_least: Input,
     wodf: Key,
     keys: [Key; 3],
     levels: Option<Vec<Level>>,
@@ -169,6 +172,11 @@ impl Leaf for SelectLevel {
             }
         };
         self.current = Some((level, g));
+        // A floor set by the tree (a sign of danger) raises the adaptive choice; the rule keeps
+        // its own level, so its hysteresis carries on from there.
+        let floor =
+            self.at_least.get(ctx.bb).and_then(Value::as_i64).unwrap_or(0).clamp(0, top as i64) as usize;
+        let level = if fixed >= 0 { level } else { level.max(floor) };
         let config = levels[level].config;
         for (k, v) in self.keys.iter().zip([level as i64, config.sonar_mask as i64, config.ir_mask as i64]) {
             ctx.bb.set(*k, Value::Int(v));

@@ -39,6 +39,9 @@ const BACK_OFF_MPS: f64 = 0.3;
 /// How long the robot is given to react to something that moved in: the robot keeps V_obs times
 /// this farther away from it.
 const MOVER_REACTION_S: f64 = 0.3;
+/// A mover this close makes a robot inside an obstacle's clearance get out of the way rather
+/// than turn on the spot.
+const MOVER_CLOSE_M: f64 = 1.5;
 /// The planned path may be this much longer than the straight line before the goal counts as
 /// cut off (with [`DETOUR_SLACK_M`]): a path around the whole obstacle the goal is behind.
 const DETOUR_FACTOR: f64 = 1.5;
@@ -315,6 +318,7 @@ impl Leaf for Navigate {
         let mut cost = CostMap::new(&coarse, None, profile.drive.robot_radius_m + p.clearance);
         // Something that moved in may come V_obs closer while the robot reacts.
         let extra = profile.v_obs_mps * MOVER_REACTION_S;
+        let mover_close = ctx.shared.movers().any(|m| (m - here).norm() < MOVER_CLOSE_M);
         for m in ctx.shared.movers() {
             cost.keep_away(m, extra);
         }
@@ -354,6 +358,9 @@ impl Leaf for Navigate {
                 return self.finish(ctx, Status::Failure);
             }
             ctx.say("no path to the goal: waiting for one to open");
+            if mover_close && let Some(out) = way_out(&cost, here) {
+                return escape(self, ctx, &coarse, &pose, out, &profile);
+            }
             // Waiting inside something's clearance (it came closer): step out of its way.
             let cornered = coarse.cell_of(here).is_some_and(|(i, j)| !cost.free(coarse.index(i, j)));
             if cornered && let Some((i, j)) = crate::nav::costmap::nearest_free(&cost, here) {
@@ -375,6 +382,9 @@ impl Leaf for Navigate {
         let v = p.speed.min(profile.drive.top_speed_mps).min(v_stop);
         let bearing = wrap_angle((target - here).y.atan2((target - here).x) - pose.rotation.angle());
         let max_omega = profile.drive.max_omega_radps;
+        if mover_close && let Some(out) = way_out(&cost, here) {
+            return escape(self, ctx, &coarse, &pose, out, &profile);
+        }
         let cornered = coarse.cell_of(here).is_some_and(|(i, j)| !cost.free(coarse.index(i, j)));
         if cornered && bearing.abs() > BACK_OFF_RAD {
             return back_off_or_turn(self, ctx, &coarse, &pose, target, bearing, &profile);
@@ -416,6 +426,39 @@ fn within_horizon(map: &Grid, prior: &Grid, here: P2, horizon: f64) -> Grid {
         }
     }
     out
+}
+
+/// Where to go first when the robot stands inside something's clearance: the nearest cell it
+/// may stand in. `None` when it is clear.
+fn way_out(cost: &CostMap, here: P2) -> Option<P2> {
+    let g = &cost.grid;
+    let (i, j) = g.cell_of(here)?;
+    if cost.free(g.index(i, j)) {
+        return None;
+    }
+    crate::nav::costmap::nearest_free(cost, here).map(|(i, j)| g.center(i, j))
+}
+
+/// Get out of the way of something that walked up, towards `out`, without turning on the spot
+/// in front of it: forwards on an arc when `out` is ahead, backwards (as far as the room behind
+/// allows) when it is behind, at up to [`BACK_OFF_MPS`].
+fn escape(
+    leaf: &mut Navigate,
+    ctx: &mut TickCtx<'_>,
+    grid: &Grid,
+    pose: &Isometry2<f64>,
+    out: P2,
+    profile: &sparta_drivers::Profile,
+) -> Status {
+    let here = P2::from(pose.translation.vector);
+    let bearing = wrap_angle((out - here).y.atan2((out - here).x) - pose.rotation.angle());
+    let backwards = bearing.abs() > std::f64::consts::FRAC_PI_2;
+    let facing = if backwards { pose.rotation.angle() + std::f64::consts::PI } else { pose.rotation.angle() };
+    let room = free_range(grid, here, facing, 1.0, profile.drive.robot_radius_m, OCCUPIED);
+    let v = BACK_OFF_MPS.min((2.0 * profile.drive.max_decel_mps2 * (room - 0.05).max(0.0)).sqrt());
+    let (_, omega) =
+        steer(&Isometry2::new(pose.translation.vector, facing), out, v, profile.drive.max_omega_radps);
+    command(leaf, ctx, if backwards { -v } else { v }, omega)
 }
 
 /// Too close to something (one walking in, say): with the way out (`target`, at `bearing` off
