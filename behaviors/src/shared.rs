@@ -143,6 +143,12 @@ impl Shared {
         self.movers.iter().map(|(p, _)| *p)
     }
 
+    /// The points of [`Shared::movers`] heard in the latest scan only.
+    pub fn new_movers(&self) -> impl Iterator<Item = P2> + '_ {
+        let stamp = self.scans_fused;
+        self.movers.iter().filter(move |(_, s)| *s == stamp).map(|(p, _)| *p)
+    }
+
     /// [`Shared::nav_map`] and the prior map rasterized on its cells (1 = known obstacle or
     /// beyond the walls).
     pub fn nav_and_prior(&mut self) -> Option<(&Grid, &Grid)> {

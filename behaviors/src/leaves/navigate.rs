@@ -42,6 +42,9 @@ const MOVER_REACTION_S: f64 = 0.3;
 /// A mover this close makes a robot inside an obstacle's clearance get out of the way rather
 /// than turn on the spot.
 const MOVER_CLOSE_M: f64 = 1.5;
+/// How far ahead a mover's path is kept clear of, and at what spacing, seconds.
+const PREDICT_S: f64 = 2.0;
+const PREDICT_STEP_S: f64 = 0.25;
 /// The planned path may be this much longer than the straight line before the goal counts as
 /// cut off (with [`DETOUR_SLACK_M`]): a path around the whole obstacle the goal is behind.
 const DETOUR_FACTOR: f64 = 1.5;
@@ -169,6 +172,7 @@ pub fn specs() -> Vec<LeafSpec> {
                     blocked: args.fixed_key("goal_blocked")?,
                 },
                 state: State::default(),
+                tracker: Default::default(),
             }))
         },
     }]
@@ -203,6 +207,7 @@ struct Navigate {
     patience: Input,
     keys: Keys,
     state: State,
+    tracker: crate::nav::movers::MoverTracker,
 }
 
 /// The numeric parameters of one tick, checked.
@@ -319,6 +324,12 @@ impl Leaf for Navigate {
         // Something that moved in may come V_obs closer while the robot reacts.
         let extra = profile.v_obs_mps * MOVER_REACTION_S;
         let mover_close = ctx.shared.movers().any(|m| (m - here).norm() < MOVER_CLOSE_M);
+        // Where what walks will be: keep away from its path over the next seconds too.
+        let fresh: Vec<P2> = ctx.shared.new_movers().collect();
+        self.tracker.update(ctx.now, &fresh);
+        for m in self.tracker.predicted(ctx.now, PREDICT_S, PREDICT_STEP_S) {
+            cost.keep_away(m, extra);
+        }
         for m in ctx.shared.movers() {
             cost.keep_away(m, extra);
         }

@@ -4,6 +4,7 @@
 pub mod astar;
 pub mod costmap;
 pub mod localize;
+pub mod movers;
 pub mod prior;
 pub mod pursuit;
 
