@@ -180,3 +180,27 @@ pub fn wodf_us(samples: usize) -> f64 {
     std::hint::black_box(sink);
     us
 }
+
+/// Median milliseconds of one `navigate` decision's planning on the 24 × 24 m benchmark ring
+/// world (`drivers::sim::bench_world`): its prior map on 5 cm cells with 3 m of margin,
+/// coarsened to 10 cm, inflated by the SPARTA radius plus 0.15 m, A* from the south-west corner
+/// to the north-east one around the pillars — what the leaf does every SID cycle.
+pub fn plan_ms(samples: usize) -> f64 {
+    use sparta_behaviors::fusion::Grid;
+    use sparta_behaviors::nav::{CostMap, PriorMap, plan};
+    use sparta_drivers::geometry::{P2, V2};
+    let world = sparta_drivers::sim::bench_world::ring_world();
+    let prior = PriorMap::from_world(&world);
+    let m = V2::new(3.0, 3.0);
+    let fine = prior.rasterize(&Grid::covering(world.min - m, world.max + m, 0.05, 0.0));
+    let inflation = sparta_drivers::Profile::sparta().drive.robot_radius_m + 0.15;
+    let (a, b) = (P2::new(4.0, 4.0), P2::new(20.0, 20.0));
+    let mut sink = 0usize;
+    let ms = median_ns(samples.max(3), 1, || {
+        let coarse = fine.coarsened_max(2);
+        let cost = CostMap::new(&coarse, None, inflation);
+        sink += plan(&cost, a, b).map_or(0, |p| p.len());
+    }) / 1e6;
+    std::hint::black_box(sink);
+    ms
+}

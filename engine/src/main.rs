@@ -258,6 +258,7 @@ fn main() -> ExitCode {
             let sim = bench::sim_realtime_factor(20.0);
             let fusion = bench::fusion_us_per_scan(sparta_behaviors::fusion::Method::UtIr, samples.max(3));
             let wodf = bench::wodf_us(samples.max(3));
+            let plan = bench::plan_ms(samples.max(3));
             if json {
                 out!(
                     "{}",
@@ -268,6 +269,7 @@ fn main() -> ExitCode {
                     "sim_realtime_factor": sim.0,
                     "fusion_us_per_scan": fusion,
                     "wodf_us": wodf,
+                    "plan_ms": plan,
                     "sim_bench_sim_time_s": sim.1,
                     "sim_bench_cycles": sim.2,
                     "sim_bench_contacts": sim.3,
@@ -292,6 +294,7 @@ fn main() -> ExitCode {
                 );
                 out!("fusion_us_per_scan      {:9.1}  (8 sonar + 8 IR into a 10 × 8 m grid, ut-ir)", fusion);
                 out!("wodf_us                 {:9.2}  (eq. 4.11, R_s = 1.5 m, 5 cm cells)", wodf);
+                out!("plan_ms                 {:9.2}  (navigate's cost map + A*, 30 × 30 m at 10 cm)", plan);
                 out!(
                     "sim_realtime_factor     {:9.1}  (20 m drive, all 8 sonars + 8 IR every cycle: {:.1} s simulated, {} cycles, {} contacts)",
                     sim.0,
