@@ -737,6 +737,7 @@ fn profile_show(spec: &str, json: bool) -> ExitCode {
             }));
         }
         root.insert("fields".into(), fields.into());
+        root.insert("levels".into(), sensing_levels(p).into_iter().map(|l| l.json()).collect());
         out!("{}", serde_json::Value::Object(root));
         return ExitCode::SUCCESS;
     }
@@ -762,7 +763,57 @@ fn profile_show(spec: &str, json: bool) -> ExitCode {
         let pad = w2.saturating_sub(unit.chars().count());
         out!("{path:<w0$}  {value:>w1$}  {unit}{:pad$}  {source}", "");
     }
+    out!("");
+    out!("sensor configuration levels (select_level; μ from the timings above, eq. 4.2):");
+    for l in sensing_levels(p) {
+        out!("  {}", l.line());
+    }
     ExitCode::SUCCESS
+}
+
+/// One sensor configuration level of a profile, for `profile show`.
+struct LevelRow {
+    index: usize,
+    name: String,
+    sonar_mask: u32,
+    ir_mask: u32,
+    sonars: u32,
+    irs: u32,
+    mu_s: f64,
+}
+
+impl LevelRow {
+    fn json(&self) -> serde_json::Value {
+        serde_json::json!({
+            "level": self.index, "name": self.name, "sonar_mask": self.sonar_mask,
+            "ir_mask": self.ir_mask, "sonars": self.sonars, "irs": self.irs, "mu_s": self.mu_s,
+        })
+    }
+
+    fn line(&self) -> String {
+        format!(
+            "{} {:<12} sonars {:#010b} ({}), ir {:#010b} ({}), μ = {:.4} s",
+            self.index, self.name, self.sonar_mask, self.sonars, self.ir_mask, self.irs, self.mu_s
+        )
+    }
+}
+
+/// The profile's sensor configuration levels with what a cycle of each costs.
+fn sensing_levels(p: &sparta_drivers::Profile) -> Vec<LevelRow> {
+    use sparta_behaviors::ans::{cycle_time, default_levels};
+    default_levels(p)
+        .into_iter()
+        .enumerate()
+        .map(|(index, l)| LevelRow {
+            index,
+            sonars: l.config.sonars(p),
+            irs: l.config.irs(p),
+            mu_s: cycle_time(p, &l.config),
+            name: l.name,
+            sonar_mask: l.config.sonar_mask,
+            ir_mask: l.config.ir_mask,
+        })
+        .collect()
 }
 
 fn world_check(path: &std::path::Path, json: bool) -> ExitCode {

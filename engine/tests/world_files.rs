@@ -416,6 +416,16 @@ fn profile_show_sparta_json_has_the_formats_keys_and_spec_values() {
     let fields = v["fields"].as_array().unwrap();
     assert_eq!(fields.len(), sparta_drivers::profile::FIELDS.len());
     assert!(fields.iter().all(|f| f["unit"].is_string() && f["source"].is_string() && f["doc"].is_string()));
+    // The sensing levels with their cycle cost, eq. 4.2: sonar α+τ+λ = 0.028 s, IR 0.0032 s,
+    // Δ + κ = 0.006 s; 3 sonars → 0.090 s, 5 sonars + 3 IR → 0.1556 s, everything → 0.2556 s.
+    let levels = v["levels"].as_array().expect("levels");
+    let mu: Vec<f64> = levels.iter().map(|l| l["mu_s"].as_f64().unwrap()).collect();
+    let want = [0.090, 0.1556, 0.2556];
+    assert!(mu.iter().zip(want).all(|(a, b)| (a - b).abs() < 1e-9), "{mu:?}");
+    assert_eq!(
+        (levels[0]["sonar_mask"].as_u64(), levels[2]["ir_mask"].as_u64()),
+        (Some(0b1000_0011), Some(255))
+    );
 }
 
 #[test]
