@@ -18,8 +18,8 @@ blackboard:
   busy_at: 0.08              # G from which the robot senses more (level 1) ...
   cluttered_at: 0.16         # ... and from which it senses all round (level 2)
   clear_speed_mps: 0.85      # rule 1: top speed (SPARTA's fastest, 850 mm/s)
-  busy_speed_mps: 0.7        # rule 2, some clutter: between the dissertation's speeds
-  cluttered_speed_mps: 0.55  # rule 2, cluttered: the dissertation's middle speed
+  busy_speed_mps: 0.85       # some clutter: richer sensing, speed kept (a lower cap here cost speed, not contacts)
+  cluttered_speed_mps: 0.7   # rule 2, cluttered: full ring and a lower speed
   speed_cap_mps: 0.55
   cycle_budget_s: 0.3        # the full ring costs 0.256 s; longer means something overran
   cycle_s: 0.0               # provided by the tick loop each cycle (0 before the first)

@@ -138,7 +138,7 @@ tests:
     expect:
       status: success
       ticks: 1
-      blackboard: { speed_cap_mps: 0.7 }
+      blackboard: { speed_cap_mps: 0.85 }
       ticked: { "main/rules/then": 0, "main/rules/else/then": 1, "main/rules/else/else": 0 }
 
   - name: level_2_drives_at_the_cluttered_speed
@@ -154,7 +154,7 @@ tests:
     expect:
       status: success
       ticks: 2
-      blackboard: { speed_cap_mps: 0.55, level: 2 }
+      blackboard: { speed_cap_mps: 0.7, level: 2 }
       ticked: { "main/rules/then": 0, "main/rules/else/then": 0, "main/rules/else/else": 2 }
 
   - name: the_speed_caps_are_read_from_the_blackboard
