@@ -29,7 +29,7 @@ const TURN_GAIN: f64 = 2.0;
 /// The robot counts as standing below this speed, m/s.
 const SETTLED_MPS: f64 = 0.02;
 /// Below this speed the robot turns on the spot towards the path instead of creeping.
-const MIN_SPEED_MPS: f64 = 0.03;
+const MIN_SPEED_MPS: f64 = 0.15;
 /// ... when the path lies more than this off the heading.
 const TURN_FIRST_RAD: f64 = 10.0 * std::f64::consts::PI / 180.0;
 /// Inside an obstacle's clearance with the path more than this off the heading, back off...
