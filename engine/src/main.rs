@@ -541,6 +541,9 @@ fn run_world(
         if let (Some(e), Some(h)) = (r.final_position_error_m, r.final_heading_error_deg) {
             err!("final pose against the docking pose: {e:.2} m, {h:.1}°");
         }
+        if let Some(reason) = &r.reason {
+            err!("why: {reason}");
+        }
     }
     if r.outcome == "success" { ExitCode::SUCCESS } else { ExitCode::from(1) }
 }

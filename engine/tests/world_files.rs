@@ -506,3 +506,25 @@ fn a_camera_file_loads_with_the_rest_from_the_sparta_profile() {
     assert_eq!(ds[0].pos.line, 2);
     assert!(ds[0].message.contains("`focal`"));
 }
+
+#[test]
+fn a_run_stopped_by_the_guard_exits_1_and_says_why() {
+    // The tree's cycle budget below the full ring's 0.256 s: the first cycle overruns.
+    let dir = TempDir::new("guard");
+    let tree =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../trees/adaptive_nav.yaml"))
+            .unwrap()
+            .replace("cycle_budget_s: 0.3 ", "cycle_budget_s: 0.2 ");
+    let path = dir.write("tight.yaml", &tree);
+    let world = worlds_dir().join("workspace_1.yaml");
+    let out = sparta(&["run", path.to_str().unwrap(), "--world", world.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("why: SID cycle overran its budget: stopped"), "{err}");
+    let out = sparta(&["run", path.to_str().unwrap(), "--world", world.to_str().unwrap(), "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
+    assert_eq!(
+        (v["outcome"].as_str(), v["reason"].as_str()),
+        (Some("failure"), Some("SID cycle overran its budget: stopped"))
+    );
+}
