@@ -375,26 +375,44 @@ fn check(trees: &[PathBuf], json: bool) -> ExitCode {
 }
 
 #[allow(clippy::too_many_arguments)]
-fn print_tick(program: &tree::Program, t: &sparta_engine::runtime::Trace, trace: bool) {
-    for (id, note) in &t.notes {
-        err!("[{:8.2} s] {}: {note}", t.now, program.leaf_node(*id).path);
-    }
-    if trace {
-        let ran: Vec<String> = t
-            .ticked
-            .iter()
-            .filter(|(id, _)| !program.leaves[id.0 as usize].hidden)
-            .map(|(id, s)| format!("{}={s}", program.leaf_node(*id).path))
-            .collect();
-        err!(
-            "tick {:>5} t={:.3}s {} | {}",
-            t.tick,
-            t.now,
-            t.status.map(|s| s.as_str()).unwrap_or("-"),
-            ran.join(" ")
-        );
-        for id in &t.halted {
-            err!("           halted {}", program.leaf_node(*id).path);
+/// Prints what the tree says on stderr: each leaf's note when it differs from that leaf's last
+/// one (a leaf that waits says so once, not every cycle), and with `--trace` every tick in full.
+#[derive(Default)]
+struct TickPrinter {
+    last: std::collections::HashMap<u32, String>,
+}
+
+impl TickPrinter {
+    fn print(&mut self, program: &tree::Program, t: &sparta_engine::runtime::Trace, trace: bool) {
+        for (id, note) in &t.notes {
+            if trace || self.last.get(&id.0) != Some(note) {
+                err!("[{:8.2} s] {}: {note}", t.now, program.leaf_node(*id).path);
+                self.last.insert(id.0, note.clone());
+            }
+        }
+        // A leaf that ticked without a note has stopped saying it: its next note is news.
+        for (id, _) in &t.ticked {
+            if !t.notes.iter().any(|(n, _)| n == id) {
+                self.last.remove(&id.0);
+            }
+        }
+        if trace {
+            let ran: Vec<String> = t
+                .ticked
+                .iter()
+                .filter(|(id, _)| !program.leaves[id.0 as usize].hidden)
+                .map(|(id, s)| format!("{}={s}", program.leaf_node(*id).path))
+                .collect();
+            err!(
+                "tick {:>5} t={:.3}s {} | {}",
+                t.tick,
+                t.now,
+                t.status.map(|s| s.as_str()).unwrap_or("-"),
+                ran.join(" ")
+            );
+            for id in &t.halted {
+                err!("           halted {}", program.leaf_node(*id).path);
+            }
         }
     }
 }
@@ -512,8 +530,9 @@ fn run_world(
         ..sparta_engine::sim_run::RunOptions::new(seed, max_time)
     };
     let shown = program.clone();
+    let mut printer = TickPrinter::default();
     let result = sparta_engine::sim_run::run(program, loaded.world, loaded.profile, &opts, |m, _| {
-        print_tick(&shown, m.trace(), trace)
+        printer.print(&shown, m.trace(), trace)
     });
     let r = match result {
         Ok(r) => r,
@@ -565,6 +584,7 @@ fn run(
         Ok(p) => Arc::new(p),
         Err(code) => return code,
     };
+    let mut printer = TickPrinter::default();
     let mut mission = match Mission::new(program.clone()) {
         Ok(m) => m,
         Err(e) => {
@@ -585,24 +605,7 @@ fn run(
         last = now;
         sim_time += step;
         status = mission.tick(step);
-        let t = mission.trace();
-        for (id, note) in &t.notes {
-            err!("[{:8.2} s] {}: {note}", t.now, program.leaf_node(*id).path);
-        }
-        if trace {
-            let ran: Vec<String> =
-                t.ticked.iter().map(|(id, s)| format!("{}={s}", program.leaf_node(*id).path)).collect();
-            err!(
-                "tick {:>5} t={:.2}s {} | {}",
-                t.tick,
-                t.now,
-                t.status.map(|s| s.as_str()).unwrap_or("-"),
-                ran.join(" ")
-            );
-            for id in &t.halted {
-                err!("           halted {}", program.leaf_node(*id).path);
-            }
-        }
+        printer.print(&program, mission.trace(), trace);
         if status.is_done() {
             break;
         }
