@@ -1,17 +1,7 @@
 //! `sparta map-eval` through the binary: FORMATS.md's JSON keys, the plot, and bad input.
 
-use std::path::PathBuf;
-use std::process::Command;
-
-fn sparta(args: &[&str]) -> (i32, String, String) {
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
-    let out = Command::new(env!("CARGO_BIN_EXE_sparta")).args(args).current_dir(root).output().expect("runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into(),
-        String::from_utf8_lossy(&out.stderr).into(),
-    )
-}
+mod support;
+use support::sparta_in_repo as sparta;
 
 #[test]
 fn json_has_the_formats_keys_and_a_valid_curve() {

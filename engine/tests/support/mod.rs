@@ -40,6 +40,22 @@ impl Drop for TempDir {
     }
 }
 
+/// Run the `sparta` binary with `args` from the repository root: exit code (−1 when killed by a
+/// signal), stdout and stderr.
+pub fn sparta_in_repo(args: &[&str]) -> (i32, String, String) {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_sparta"))
+        .args(args)
+        .current_dir(root)
+        .output()
+        .expect("runs");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into(),
+        String::from_utf8_lossy(&out.stderr).into(),
+    )
+}
+
 /// Generous limit after which a run of the binary counts as hung (a hang guard, not a timing
 /// assertion).
 pub const HANG_GUARD: std::time::Duration = std::time::Duration::from_secs(20);
