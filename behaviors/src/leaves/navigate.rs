@@ -373,11 +373,8 @@ impl Leaf for Navigate {
                 return escape(self, ctx, &coarse, &pose, out, &profile);
             }
             // Waiting inside something's clearance (it came closer): step out of its way.
-            let cornered = coarse.cell_of(here).is_some_and(|(i, j)| !cost.free(coarse.index(i, j)));
-            if cornered && let Some((i, j)) = crate::nav::costmap::nearest_free(&cost, here) {
-                let out = coarse.center(i, j);
-                let bearing = wrap_angle((out - here).y.atan2((out - here).x) - pose.rotation.angle());
-                return back_off_or_turn(self, ctx, &coarse, &pose, out, bearing, &profile);
+            if let Some(out) = way_out(&cost, here) {
+                return back_off_or_turn(self, ctx, &coarse, &pose, out, &profile);
             }
             return command(self, ctx, 0.0, 0.0);
         };
@@ -396,9 +393,8 @@ impl Leaf for Navigate {
         if mover_close && let Some(out) = way_out(&cost, here) {
             return escape(self, ctx, &coarse, &pose, out, &profile);
         }
-        let cornered = coarse.cell_of(here).is_some_and(|(i, j)| !cost.free(coarse.index(i, j)));
-        if cornered && bearing.abs() > BACK_OFF_RAD {
-            return back_off_or_turn(self, ctx, &coarse, &pose, target, bearing, &profile);
+        if inside_clearance(&cost, here) && bearing.abs() > BACK_OFF_RAD {
+            return back_off_or_turn(self, ctx, &coarse, &pose, target, &profile);
         }
         if v < MIN_SPEED_MPS && bearing.abs() > TURN_FIRST_RAD {
             // Blocked straight ahead (or told to stand): face the path on the spot.
@@ -442,12 +438,17 @@ fn within_horizon(map: &Grid, prior: &Grid, here: P2, horizon: f64) -> Grid {
 /// Where to go first when the robot stands inside something's clearance: the nearest cell it
 /// may stand in. `None` when it is clear.
 fn way_out(cost: &CostMap, here: P2) -> Option<P2> {
-    let g = &cost.grid;
-    let (i, j) = g.cell_of(here)?;
-    if cost.free(g.index(i, j)) {
+    if !inside_clearance(cost, here) {
         return None;
     }
+    let g = &cost.grid;
     crate::nav::costmap::nearest_free(cost, here).map(|(i, j)| g.center(i, j))
+}
+
+/// Whether the robot at `here` stands inside some obstacle's clearance (its cell is not free).
+fn inside_clearance(cost: &CostMap, here: P2) -> bool {
+    let g = &cost.grid;
+    g.cell_of(here).is_some_and(|(i, j)| !cost.free(g.index(i, j)))
 }
 
 /// Get out of the way of something that walked up, towards `out`, without turning on the spot
@@ -472,29 +473,25 @@ fn escape(
     command(leaf, ctx, if backwards { -v } else { v }, omega)
 }
 
-/// Too close to something (one walking in, say): with the way out (`target`, at `bearing` off
-/// the heading) behind, back off towards it as far as the room behind allows, rather than turn
-/// on the spot in front of it; otherwise turn towards it.
+/// Too close to something (one walking in, say): with the way out `target` more than
+/// [`BACK_OFF_RAD`] off the heading, back off towards it ([`escape`]) rather than turn on the spot
+/// in front of it; otherwise turn towards it.
 fn back_off_or_turn(
     leaf: &mut Navigate,
     ctx: &mut TickCtx<'_>,
     grid: &Grid,
     pose: &Isometry2<f64>,
     target: P2,
-    bearing: f64,
     profile: &sparta_drivers::Profile,
 ) -> Status {
-    let max_omega = profile.drive.max_omega_radps;
+    let here = P2::from(pose.translation.vector);
+    let bearing = wrap_angle((target - here).y.atan2((target - here).x) - pose.rotation.angle());
     if bearing.abs() <= BACK_OFF_RAD {
+        let max_omega = profile.drive.max_omega_radps;
         return command(leaf, ctx, 0.0, (TURN_GAIN * bearing).clamp(-max_omega, max_omega));
     }
-    let here = P2::from(pose.translation.vector);
-    let behind = pose.rotation.angle() + std::f64::consts::PI;
-    let room = free_range(grid, here, behind, 1.0, profile.drive.robot_radius_m, OCCUPIED);
-    let v_back = BACK_OFF_MPS.min((2.0 * profile.drive.max_decel_mps2 * (room - 0.05).max(0.0)).sqrt());
-    let flipped = Isometry2::new(pose.translation.vector, behind);
-    let (_, omega) = steer(&flipped, target, v_back, max_omega);
-    command(leaf, ctx, -v_back, omega)
+    // Behind: [`escape`] backs off towards it.
+    escape(leaf, ctx, grid, pose, target, profile)
 }
 
 /// Command the base; a refusal (pressed bumper) or link failure fails the leaf.
