@@ -95,16 +95,26 @@ pub fn plan(cost: &CostMap, start: P2, goal: P2) -> Option<Vec<P2>> {
     Some(shorten(cost, &points))
 }
 
-/// Drop intermediate points while the straight segment between the kept ones stays free.
+/// Drop intermediate points while the straight segment between the kept ones stays free and
+/// crosses no more lane penalty than the cells it replaces (a shortcut must not cut back into a
+/// mover's lane the search went round).
 fn shorten(cost: &CostMap, pts: &[P2]) -> Vec<P2> {
     if pts.len() <= 2 {
         return pts.to_vec();
+    }
+    let res = cost.grid.resolution;
+    let pen = |p: P2| cost.grid.cell_of(p).map_or(0.0, |(i, j)| cost.penalty[cost.grid.index(i, j)]);
+    // Lane penalty met along the path up to each point, in cell-penalty units.
+    let mut met = vec![0.0; pts.len()];
+    for m in 1..pts.len() {
+        met[m] = met[m - 1] + pen(pts[m]) * (pts[m] - pts[m - 1]).norm() / res;
     }
     let mut out = vec![pts[0]];
     let mut anchor = 0;
     let mut k = 2;
     while k < pts.len() {
-        if !clear(cost, pts[anchor], pts[k]) {
+        let (a, b) = (pts[anchor], pts[k]);
+        if !clear(cost, a, b) || lane_penalty(cost, a, b) > met[k] - met[anchor] + 1e-6 {
             out.push(pts[k - 1]);
             anchor = k - 1;
         }
@@ -114,13 +124,41 @@ fn shorten(cost: &CostMap, pts: &[P2]) -> Vec<P2> {
     out
 }
 
+/// The lane penalty met along the segment `a`–`b`, in cell-penalty units (as [`shorten`] counts
+/// it along the path).
+fn lane_penalty(cost: &CostMap, a: P2, b: P2) -> f64 {
+    let steps = samples(cost, a, b).count().saturating_sub(1).max(1);
+    let per = (b - a).norm() / steps as f64 / cost.grid.resolution;
+    samples(cost, a, b).skip(1).map(|k| k.map_or(0.0, |k| cost.penalty[k]) * per).sum()
+}
+
+/// What following the polyline `path` costs on `cost` (cell costs times the distance in cells,
+/// as the search counts them), ∞ when it passes a forbidden cell.
+pub fn path_cost(cost: &CostMap, path: &[P2]) -> f64 {
+    path.windows(2)
+        .map(|w| {
+            let steps = samples(cost, w[0], w[1]).count().saturating_sub(1).max(1);
+            let per = (w[1] - w[0]).norm() / steps as f64 / cost.grid.resolution;
+            samples(cost, w[0], w[1])
+                .skip(1)
+                .map(|k| k.map_or(f64::INFINITY, |k| cost.cost(k)) * per)
+                .sum::<f64>()
+        })
+        .sum()
+}
+
 /// Whether every cell the segment `a`–`b` passes (sampled at half a cell) is free.
 pub fn clear(cost: &CostMap, a: P2, b: P2) -> bool {
+    samples(cost, a, b).all(|k| k.is_some_and(|k| cost.free(k)))
+}
+
+/// The cells (`None` off the map) at half-cell steps along `a`–`b`.
+fn samples(cost: &CostMap, a: P2, b: P2) -> impl Iterator<Item = Option<usize>> + '_ {
     let g = &cost.grid;
     let steps = ((b - a).norm() / (0.5 * g.resolution)).ceil().max(1.0) as usize;
-    (0..=steps).all(|s| {
+    (0..=steps).map(move |s| {
         let p = a + (b - a) * (s as f64 / steps as f64);
-        g.cell_of(p).is_some_and(|(i, j)| cost.free(g.index(i, j)))
+        g.cell_of(p).map(|(i, j)| g.index(i, j))
     })
 }
 
@@ -156,6 +194,31 @@ mod tests {
         for w in p.windows(2) {
             assert!(clear(&c, w[0], w[1]), "segment {w:?} cuts the inflation");
         }
+    }
+
+    #[test]
+    fn the_path_keeps_out_of_a_lane_where_it_can() {
+        // Open 4 m × 4 m; a walker's lane runs north along x = 2 over the whole map, 1.5 m wide
+        // each side. From (2, 0.5) to (2, 3.5) straight up the lane is 3 m; the path goes out to
+        // its edge (x ≤ 0.6 or ≥ 3.4 has no penalty left) rather than down the middle.
+        let mut c = CostMap::new(&Grid::new(P2::new(0.0, 0.0), 0.1, 40, 40, 0.0), None, 0.3);
+        c.avoid_lane(P2::new(2.0, 2.0), sparta_drivers::geometry::V2::new(0.0, 1.0), 1.5, 3.0, 3.0);
+        let p = plan(&c, P2::new(2.05, 0.55), P2::new(2.05, 3.45)).unwrap();
+        let off = p.iter().map(|q| (q.x - 2.0).abs()).fold(0.0, f64::max);
+        assert!(off >= 1.0, "{p:?}");
+        // Without the lane: the straight line.
+        let plain = CostMap::new(&Grid::new(P2::new(0.0, 0.0), 0.1, 40, 40, 0.0), None, 0.3);
+        assert_eq!(plan(&plain, P2::new(2.05, 0.55), P2::new(2.05, 3.45)).unwrap().len(), 2);
+    }
+
+    #[test]
+    fn a_path_costs_what_the_search_counts_and_a_blocked_one_is_infinite() {
+        let c = wall_map();
+        // 1 m along x = 0.55, 1.45 m from the wall: 10 cells at 1 + 4·e^(−(1.45 − 0.3)/0.3)
+        // ≈ 1.09 each (the cells 1.55 m off cost a little less).
+        let open = path_cost(&c, &[P2::new(0.55, 0.55), P2::new(0.55, 1.55)]);
+        assert!((10.6..10.9).contains(&open), "{open}");
+        assert!(path_cost(&c, &[P2::new(1.0, 1.0), P2::new(3.0, 1.0)]).is_infinite(), "through the wall");
     }
 
     #[test]

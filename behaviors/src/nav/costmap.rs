@@ -3,7 +3,7 @@
 
 use std::collections::VecDeque;
 
-use sparta_drivers::geometry::P2;
+use sparta_drivers::geometry::{P2, V2};
 
 use crate::fusion::Grid;
 
@@ -19,6 +19,8 @@ pub struct CostMap {
     pub clearance: Vec<f64>,
     /// The robot's radius plus margin: cells closer than this to an obstacle are forbidden.
     pub inflation: f64,
+    /// Extra cost of entering each cell (a mover's lane, [`CostMap::avoid_lane`]); 0 elsewhere.
+    pub penalty: Vec<f64>,
 }
 
 impl CostMap {
@@ -32,7 +34,28 @@ impl CostMap {
             .map(|(k, &v)| v >= OCCUPIED || prior.is_some_and(|p| p.cells.get(k).is_some_and(|&q| q >= 0.5)))
             .collect();
         let clearance = chamfer(map.width, map.height, map.resolution, &occupied);
-        Self { grid: map.like(0.0), clearance, inflation }
+        let penalty = vec![0.0; clearance.len()];
+        Self { grid: map.like(0.0), clearance, inflation, penalty }
+    }
+
+    /// Make the lane of something walking along `dir` (a unit vector) through `at` costly to
+    /// follow: within `reach` metres of `at` along the line, each cell within `half_width` of it
+    /// costs up to `weight` more, most on the line, nothing at the edge. Crossing the lane stays
+    /// cheap; walking down it (where the walker comes back, or turns round) does not.
+    pub fn avoid_lane(&mut self, at: P2, dir: V2, half_width: f64, reach: f64, weight: f64) {
+        let g = &self.grid;
+        let (is, js) = g.window(at, reach + half_width);
+        for j in js {
+            for i in is.clone() {
+                let r = g.center(i, j) - at;
+                let along = r.dot(&dir);
+                let across = (r - dir * along).norm();
+                if along.abs() <= reach && across < half_width {
+                    let k = g.index(i, j);
+                    self.penalty[k] = self.penalty[k].max(weight * (1.0 - across / half_width));
+                }
+            }
+        }
     }
 
     /// Keep `extra` metres more away from the point `p` (an obstacle that moves: in the time the
@@ -59,11 +82,16 @@ impl CostMap {
     }
 
     /// The cost of entering cell `k` (∞ when forbidden): 1 plus a term that grows as clearance
-    /// shrinks towards the inflation radius (scale 0.3 m), so paths prefer open space.
+    /// shrinks towards the inflation radius (scale 0.3 m), so paths prefer open space, plus the
+    /// cell's lane penalty.
     #[inline]
     pub fn cost(&self, k: usize) -> f64 {
         let c = self.clearance[k];
-        if c < self.inflation { f64::INFINITY } else { 1.0 + 4.0 * (-(c - self.inflation) / 0.3).exp() }
+        if c < self.inflation {
+            f64::INFINITY
+        } else {
+            1.0 + 4.0 * (-(c - self.inflation) / 0.3).exp() + self.penalty[k]
+        }
     }
 }
 
@@ -162,6 +190,19 @@ mod tests {
         // 0.6 m from the mover: beyond 0.5 of inflation, within 0.5 + 0.4.
         assert!(!c.free(g.index(15, 21)) && c.free(g.index(15, 25)));
         assert!((c.clearance[g.index(15, 25)] - 0.6).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_lane_costs_most_on_its_line_and_nothing_beyond_its_reach() {
+        let g = Grid::new(P2::new(0.0, 0.0), 0.1, 40, 40, 0.0);
+        let mut c = CostMap::new(&g, None, 0.3);
+        // A walker at (2.05, 2.05) going north: the lane is x ∈ (1.05, 3.05), y within 1.5 m.
+        c.avoid_lane(P2::new(2.05, 2.05), V2::new(0.0, 1.0), 1.0, 1.5, 3.0);
+        assert!((c.penalty[g.index(20, 20)] - 3.0).abs() < 1e-9, "on the line: the full weight");
+        assert!((c.penalty[g.index(25, 30)] - 1.5).abs() < 1e-9, "0.5 m off: half (1 m ahead, within reach)");
+        assert_eq!(c.penalty[g.index(31, 20)], 0.0, "1.1 m off: outside the lane");
+        assert_eq!(c.penalty[g.index(20, 37)], 0.0, "1.7 m ahead: beyond the reach");
+        assert!((c.cost(g.index(20, 20)) - c.cost(g.index(31, 20)) - 3.0).abs() < 1e-9);
     }
 
     #[test]

@@ -8,7 +8,7 @@ pub mod movers;
 pub mod prior;
 pub mod pursuit;
 
-pub use astar::plan;
+pub use astar::{path_cost, plan};
 pub use costmap::CostMap;
 pub use prior::PriorMap;
-pub use pursuit::{lookahead_point, steer};
+pub use pursuit::{lookahead_point, rest_of, steer};

@@ -10,18 +10,7 @@ pub fn lookahead_point(path: &[P2], robot: P2, lookahead: f64) -> Option<P2> {
     if rest.is_empty() {
         return Some(first);
     }
-    // Nearest point on the polyline.
-    let mut best = (f64::INFINITY, 0usize, 0.0f64);
-    for (s, w) in path.windows(2).enumerate() {
-        let e = w[1] - w[0];
-        let len2 = e.norm_squared();
-        let t = if len2 > 0.0 { ((robot - w[0]).dot(&e) / len2).clamp(0.0, 1.0) } else { 0.0 };
-        let d = (robot - (w[0] + e * t)).norm();
-        if d < best.0 {
-            best = (d, s, t);
-        }
-    }
-    let (_, mut seg, t) = best;
+    let (mut seg, t) = nearest_on(path, robot);
     let mut remaining = lookahead;
     let mut from = path[seg] + (path[seg + 1] - path[seg]) * t;
     loop {
@@ -37,6 +26,32 @@ pub fn lookahead_point(path: &[P2], robot: P2, lookahead: f64) -> Option<P2> {
         }
         from = to;
     }
+}
+
+/// The rest of `path` for a robot at `robot`: from the robot to the path's nearest point's
+/// segment end, then on. A path of one point stays as it is.
+pub fn rest_of(path: &[P2], robot: P2) -> Vec<P2> {
+    if path.len() < 2 {
+        return path.to_vec();
+    }
+    let (seg, _) = nearest_on(path, robot);
+    std::iter::once(robot).chain(path[seg + 1..].iter().copied()).collect()
+}
+
+/// The segment of `path` (at least two points) nearest `robot`, and the fraction along it of the
+/// nearest point.
+fn nearest_on(path: &[P2], robot: P2) -> (usize, f64) {
+    let mut best = (f64::INFINITY, 0usize, 0.0f64);
+    for (s, w) in path.windows(2).enumerate() {
+        let e = w[1] - w[0];
+        let len2 = e.norm_squared();
+        let t = if len2 > 0.0 { ((robot - w[0]).dot(&e) / len2).clamp(0.0, 1.0) } else { 0.0 };
+        let d = (robot - (w[0] + e * t)).norm();
+        if d < best.0 {
+            best = (d, s, t);
+        }
+    }
+    (best.1, best.2)
 }
 
 /// Turn rate for speed `v` to reach `target` on an arc (curvature 2 sin α / L, α the bearing of
@@ -70,6 +85,19 @@ mod tests {
         assert!((p - P2::new(2.0, 0.8)).norm() < 1e-12, "{p:?}");
         let p = lookahead_point(&path, P2::new(2.0, 1.9), 1.0).unwrap();
         assert_eq!(p, P2::new(2.0, 2.0));
+    }
+
+    #[test]
+    fn the_rest_of_a_path_starts_at_the_robot() {
+        let path = [P2::new(0.0, 0.0), P2::new(2.0, 0.0), P2::new(2.0, 2.0)];
+        // Beside the first leg: from the robot to its end, then on.
+        assert_eq!(
+            rest_of(&path, P2::new(0.5, 0.2)),
+            vec![P2::new(0.5, 0.2), P2::new(2.0, 0.0), P2::new(2.0, 2.0)]
+        );
+        // Beside the second: the first corner is behind.
+        assert_eq!(rest_of(&path, P2::new(2.1, 1.0)), vec![P2::new(2.1, 1.0), P2::new(2.0, 2.0)]);
+        assert_eq!(rest_of(&path[..1], P2::new(5.0, 5.0)), vec![P2::new(0.0, 0.0)]);
     }
 
     #[test]
