@@ -6,7 +6,7 @@
 use sparta_drivers::geometry::{P2, V2};
 
 /// One moving thing.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Track {
     pub position: P2,
     /// Metres per second.
@@ -15,6 +15,23 @@ pub struct Track {
     pub last_seen: f64,
     /// Blobs that updated it.
     pub hits: u32,
+    /// The blobs of the last [`HEADING_WINDOW_S`] (mission time, position): the line it walks.
+    pub history: Vec<(f64, P2)>,
+}
+
+impl Track {
+    /// The velocity fitted to [`Track::history`] by least squares: steadier than the α-β
+    /// filter's, which swings with whichever side of the walker the echoes came from.
+    pub fn fitted_velocity(&self) -> Option<V2> {
+        let n = self.history.len() as f64;
+        if n < 3.0 {
+            return None;
+        }
+        let t0 = self.history.iter().map(|h| h.0).sum::<f64>() / n;
+        let p0 = self.history.iter().map(|h| h.1.coords).sum::<V2>() / n;
+        let var: f64 = self.history.iter().map(|h| (h.0 - t0).powi(2)).sum();
+        (var > 1e-9).then(|| self.history.iter().map(|h| (h.1.coords - p0) * (h.0 - t0)).sum::<V2>() / var)
+    }
 }
 
 /// The tracks, and how blobs become and follow them.
@@ -36,6 +53,8 @@ const FORGET_S: f64 = 1.5;
 const MAX_SPEED_MPS: f64 = 1.0;
 /// Blobs a track needs before its velocity counts.
 const CONFIRM_HITS: u32 = 3;
+/// How far back a track's heading is fitted, seconds.
+const HEADING_WINDOW_S: f64 = 3.0;
 
 impl Default for MoverTracker {
     fn default() -> Self {
@@ -75,6 +94,8 @@ impl MoverTracker {
                     }
                     t.last_seen = now;
                     t.hits += 1;
+                    t.history.retain(|h| now - h.0 <= HEADING_WINDOW_S);
+                    t.history.push((now, blob));
                 }
                 None => {
                     // A new track is not matched again within the same scan.
@@ -83,6 +104,7 @@ impl MoverTracker {
                         velocity: V2::zeros(),
                         last_seen: now,
                         hits: 1,
+                        history: vec![(now, blob)],
                     });
                     taken.push(true);
                 }
@@ -95,14 +117,31 @@ impl MoverTracker {
     /// seconds, from `now`.
     pub fn predicted(&self, now: f64, horizon: f64, step: f64) -> Vec<P2> {
         let n = (horizon / step.max(1e-3)).ceil() as usize;
-        self.tracks
-            .iter()
-            .filter(|t| t.hits >= CONFIRM_HITS && t.velocity.norm() > 0.1)
+        self.moving()
             .flat_map(|t| {
                 let from = t.position + t.velocity * (now - t.last_seen);
                 (1..=n).map(move |k| from + t.velocity * (k as f64 * step))
             })
             .collect()
+    }
+
+    /// The moving tracks as walkers: where each is at `now`, and its velocity fitted over the
+    /// last [`HEADING_WINDOW_S`] (the α-β filter's while the fit disagrees with it: a walker
+    /// that just turned round, whom the fit still averages both ways). A track whose fit says it
+    /// hardly moves is none.
+    pub fn walkers(&self, now: f64) -> Vec<(P2, V2)> {
+        self.moving()
+            .filter_map(|t| {
+                let fit = t.fitted_velocity().filter(|v| v.norm() > 0.1)?;
+                let v = if fit.dot(&t.velocity) > 0.0 { fit } else { t.velocity };
+                Some((t.position + t.velocity * (now - t.last_seen), v))
+            })
+            .collect()
+    }
+
+    /// The tracks seen often enough for their velocity to count, and moving.
+    fn moving(&self) -> impl Iterator<Item = &Track> + '_ {
+        self.tracks.iter().filter(|t| t.hits >= CONFIRM_HITS && t.velocity.norm() > 0.1)
     }
 }
 
@@ -153,6 +192,10 @@ mod tests {
         let ahead = tr.predicted(5.8, 1.0, 0.5);
         assert_eq!(ahead.len(), 2);
         assert!((ahead[1].x - (5.0 + 0.4 * 5.8 + 0.05 + 0.4)).abs() < 0.1, "{ahead:?}");
+        let walkers = tr.walkers(5.8);
+        assert_eq!(walkers.len(), 1);
+        let (at, v) = walkers[0];
+        assert!((at.y - 2.025).abs() < 0.05 && (v.x - 0.4).abs() < 0.02 && v.y.abs() < 0.02, "{walkers:?}");
     }
 
     #[test]
@@ -171,6 +214,7 @@ mod tests {
             tr.update(k as f64 * 0.2, &[P2::new(1.0, 1.0)]);
         }
         assert!(tr.predicted(2.0, 2.0, 0.5).is_empty());
+        assert!(tr.walkers(2.0).is_empty(), "a still thing is no walker");
         tr.update(4.0, &[]);
         assert!(tr.tracks.is_empty());
     }
