@@ -29,6 +29,9 @@ pub struct Shared {
     /// The correction `localize` has found for dead reckoning: the pose estimate is
     /// `pose_correction * odometry` (identity without `localize`).
     pub pose_correction: Isometry2<f64>,
+    /// The standard deviation of the pose estimate's position, metres, when a localizer keeps
+    /// one (`localize`); without, dead reckoning's e·(distance driven) stands for it.
+    pub position_sd_m: Option<f64>,
     nav: Option<NavView>,
     /// Points of recent echo arcs nothing settled explains (see [`Shared::movers`]), with the
     /// scan number that heard them.
@@ -56,6 +59,9 @@ struct NavView {
 
 /// Cells within this of 0.5 carry no evidence worth the name: never seen, or faded.
 const UNSEEN: f64 = 0.05;
+/// Points of an unexplained echo arc where the fused map holds at least this are where the
+/// echo likely came from ([`Shared::movers`]).
+const ARC_LIKELY: f64 = 0.6;
 
 impl Shared {
     /// The pose estimate for an odometry pose: dead reckoning, corrected by what `localize` found.
@@ -106,7 +112,17 @@ impl Shared {
                             })
                     });
                     if !explained {
-                        self.movers.extend(arc.iter().map(|&p| (p, stamp)));
+                        // Where on the arc: where the fused map (earlier scans, other beams, other
+                        // viewpoints) does not already show free floor — all of it when nothing
+                        // narrows it.
+                        let likely = |p: &P2| {
+                            fused
+                                .cell_of(*p)
+                                .is_none_or(|(i, j)| fused.cells[fused.index(i, j)] >= ARC_LIKELY)
+                        };
+                        let narrowed: Vec<P2> = arc.iter().copied().filter(likely).collect();
+                        let points = if narrowed.is_empty() { &arc[..] } else { &narrowed[..] };
+                        self.movers.extend(points.iter().map(|&p| (p, stamp)));
                     }
                 }
             }
