@@ -6,22 +6,23 @@
 //! **When dead reckoning puts the goal out of reach.** The goal is a pose in the world frame and
 //! the robot only knows its own pose by odometry (15–20 % of distance travelled on SPARTA, SPEC
 //! §5). When the robot has overshot in truth, the sensors show the goal wall *before* the
-//! estimated goal: the goal lies inside what the robot senses, or behind it. Within the
-//! dead-reckoning uncertainty σ = e·(distance driven) of the goal such a goal cannot be told
+//! estimated goal: the goal lies inside what the robot senses, or behind it. Within the pose
+//! estimate's uncertainty σ of the goal — the position standard deviation `localize` keeps, or
+//! without it dead reckoning's σ = e·(distance driven) — such a goal cannot be told
 //! from the robot being where it thinks the goal is, so the leaf stops and succeeds there (the
 //! target zone of SPEC §5; vision-based approach takes over from it), writing
 //! `goal_blocked = true` and saying how far short it stopped. Farther away it keeps trying.
 
 use nalgebra::Isometry2;
 use sparta_drivers::Robot;
-use sparta_drivers::geometry::{P2, wrap_angle};
+use sparta_drivers::geometry::{P2, V2, wrap_angle};
 
 use crate::ans::free_range;
 use crate::blackboard::{Key, Value, ValueType};
 use crate::fusion::Grid;
 use crate::leaf::{Args, Input, KeySpec, Leaf, LeafKind, LeafSpec, Literal, ParamDir, ParamSpec, TickCtx};
 use crate::nav::costmap::OCCUPIED;
-use crate::nav::{CostMap, lookahead_point, plan, steer};
+use crate::nav::{CostMap, lookahead_point, path_cost, plan, rest_of, steer};
 use crate::status::Status;
 
 /// Turn gain at the goal (1/s per radian of heading error).
@@ -45,6 +46,19 @@ const MOVER_CLOSE_M: f64 = 1.5;
 /// How far ahead a mover's path is kept clear of, and at what spacing, seconds.
 const PREDICT_S: f64 = 2.0;
 const PREDICT_STEP_S: f64 = 0.25;
+/// A walker's lane (the line it walks, [`CostMap::avoid_lane`]): its half width, how far along
+/// it, and the most it adds to a cell's cost. A path crosses it rather than follow it: someone
+/// walking a corridor comes back down it.
+const LANE_HALF_WIDTH_M: f64 = 1.0;
+const LANE_REACH_M: f64 = 5.0;
+const LANE_WEIGHT: f64 = 3.0;
+/// Waiting for a path in a walker's lane, the robot moves to wait beside it, at most this far.
+const YIELD_REACH_M: f64 = 2.0;
+/// The path followed last cycle is kept while it stays free and costs at most this much more
+/// than the new plan: a route does not flip back and forth as the map changes by a cell.
+const KEEP_COURSE: f64 = 1.25;
+/// ... farther than this from the goal (closer, the plan is the final approach).
+const KEEP_COURSE_BEYOND_M: f64 = 1.5;
 /// The planned path may be this much longer than the straight line before the goal counts as
 /// cut off (with [`DETOUR_SLACK_M`]): a path around the whole obstacle the goal is behind.
 const DETOUR_FACTOR: f64 = 1.5;
@@ -71,7 +85,7 @@ pub fn specs() -> Vec<LeafSpec> {
               follows the path by pure pursuit at `speed_mps`, capped by `max_speed_mps` and the \
               profile's top speed, slowing for turns and to stop at the goal. Within `tolerance_m` it turns \
               to the goal heading and succeeds. A goal the sensors show cut off, within \
-              `zone_sigmas` σ of dead-reckoning uncertainty, ends the drive there: success with \
+              `zone_sigmas` σ of the pose estimate's uncertainty, ends the drive there: success with \
               `goal_blocked`. Fails when no path opens for `patience_s`, without a map, or if the \
               base fails; stops the base when halted.",
         params: &const {
@@ -132,7 +146,7 @@ pub fn specs() -> Vec<LeafSpec> {
                     ValueType::Float,
                     "",
                     Some(Literal::Float(1.0)),
-                    "target zone radius in σ of dead reckoning; 0 never stops short",
+                    "target zone radius in σ of the pose estimate; 0 never stops short",
                 ),
                 param(
                     "patience_s",
@@ -191,6 +205,8 @@ struct State {
     turning: bool,
     /// Seconds without a path.
     no_path_s: f64,
+    /// The path followed last cycle (to the goal).
+    path: Vec<P2>,
 }
 
 struct Navigate {
@@ -327,11 +343,30 @@ impl Leaf for Navigate {
         // Where what walks will be: keep away from its path over the next seconds too.
         let fresh: Vec<P2> = ctx.shared.new_movers().collect();
         self.tracker.update(ctx.now, &fresh);
-        for m in self.tracker.predicted(ctx.now, PREDICT_S, PREDICT_STEP_S) {
+        // Within the horizon only, as for what is sensed: farther off, an echo arc is too wide to
+        // say where across the way something walks, and it will be sensed again nearer.
+        let near = |m: &P2| (m - here).norm() <= horizon;
+        for m in self.tracker.predicted(ctx.now, PREDICT_S, PREDICT_STEP_S).into_iter().filter(near) {
             cost.keep_away(m, extra);
         }
-        for m in ctx.shared.movers() {
+        for m in ctx.shared.movers().filter(near) {
             cost.keep_away(m, extra);
+        }
+        let walkers = self.tracker.walkers(ctx.now);
+        let lanes: Vec<(P2, V2)> = walkers.iter().map(|&(at, v)| (at, v.normalize())).collect();
+        for &(at, dir) in &lanes {
+            // Closing in on the robot: take it as heading straight for it (a walker's heading is
+            // uncertain, most of all as it turns round), and pass it on the right — its lane drawn
+            // half a lane to the robot's left of it.
+            let to = at - here;
+            let closing = to.norm() > 1e-6 && dir.dot(&-to.normalize()) > 0.0;
+            let (at, dir) = if closing {
+                let u = to.normalize();
+                (at + V2::new(-u.y, u.x) * (0.5 * LANE_HALF_WIDTH_M), -u)
+            } else {
+                (at, dir)
+            };
+            cost.avoid_lane(at, dir, LANE_HALF_WIDTH_M, LANE_REACH_M, LANE_WEIGHT);
         }
         let path = plan(&cost, here, goal_at);
         let path_length = path.as_deref().map_or(f64::INFINITY, length);
@@ -348,48 +383,86 @@ impl Leaf for Navigate {
         let cut_off = path.is_none()
             || (!goal_free && end_reached)
             || path_length > DETOUR_FACTOR * to_goal + DETOUR_SLACK_M;
-        let sigma = profile.odometry.error_fraction * odo.distance_m.abs();
+        let sigma = match ctx.shared.position_sd_m {
+            Some(sd) => sd,
+            None => profile.odometry.error_fraction * odo.distance_m.abs(),
+        };
         if cut_off && p.zone_sigmas > 0.0 && to_goal <= p.zone_sigmas * sigma {
             ctx.bb.set(self.keys.blocked, Value::Bool(true));
             ctx.say(format!(
                 "the goal is cut off by what the sensors see, {to_goal:.2} m away: within {:.1} σ = {:.2} m \
-                 of dead reckoning, so this is as close as the estimate can tell (target zone)",
+                 of the pose estimate, so this is as close as it can tell (target zone)",
                 p.zone_sigmas,
                 p.zone_sigmas * sigma
             ));
             return self.finish(ctx, Status::Success);
         }
-        let Some(path) = path.filter(|_| goal_free || !end_reached) else {
-            self.state.no_path_s += dt;
-            if self.state.no_path_s > p.patience {
-                ctx.say(format!(
-                    "no path to the goal for {:.1} s ({to_goal:.2} m away)",
-                    self.state.no_path_s
-                ));
-                return self.finish(ctx, Status::Failure);
+        // The way to follow: to the goal, or, with none open, to a place beside a walker's lane.
+        let route = path.filter(|_| goal_free || !end_reached).map(|path| {
+            let kept = rest_of(&self.state.path, here);
+            if to_goal > KEEP_COURSE_BEYOND_M
+                && kept.len() >= 2
+                && path_cost(&cost, &kept) <= KEEP_COURSE * path_cost(&cost, &path)
+            {
+                kept
+            } else {
+                path
             }
-            ctx.say("no path to the goal: waiting for one to open");
-            if mover_close && let Some(out) = way_out(&cost, here) {
-                return escape(self, ctx, &coarse, &pose, out, &profile);
+        });
+        let (path, end, stop_short) = match route {
+            Some(path) => {
+                self.state.no_path_s = 0.0;
+                self.state.path = path.clone();
+                (path, goal_at, 0.5 * p.tolerance)
             }
-            // Waiting inside something's clearance (it came closer): step out of its way.
-            if let Some(out) = way_out(&cost, here) {
-                return back_off_or_turn(self, ctx, &coarse, &pose, out, &profile);
+            None => {
+                self.state.no_path_s += dt;
+                if self.state.no_path_s > p.patience {
+                    ctx.say(format!(
+                        "no path to the goal for {:.1} s ({to_goal:.2} m away)",
+                        self.state.no_path_s
+                    ));
+                    return self.finish(ctx, Status::Failure);
+                }
+                ctx.say("no path to the goal: waiting for one to open");
+                self.state.path.clear();
+                // Inside something's clearance (it came closer): out of its way, straight; not
+                // towards a walker.
+                if inside_clearance(&cost, here) {
+                    if walker_near(&walkers, here) {
+                        return make_way(self, ctx, &coarse, &cost, &pose, &lanes, &profile);
+                    }
+                    if mover_close && let Some(out) = way_out(&cost, here) {
+                        return escape(self, ctx, &coarse, &pose, out, &profile);
+                    }
+                    if let Some(out) = way_out(&cost, here) {
+                        return back_off_or_turn(self, ctx, &coarse, &pose, out, &profile);
+                    }
+                }
+                // Waiting in a walker's lane: wait beside it, where it will not walk into the robot.
+                let aside = yield_spot(&cost, here, &lanes)
+                    .filter(|s| (s - here).norm() > coarse.resolution)
+                    .and_then(|s| plan(&cost, here, s).map(|path| (path, s)));
+                match aside {
+                    Some((path, spot)) => (path, spot, 0.0),
+                    None => return command(self, ctx, 0.0, 0.0),
+                }
             }
-            return command(self, ctx, 0.0, 0.0);
         };
-        self.state.no_path_s = 0.0;
 
-        // Follow: pure pursuit, slowing to stop at the goal and on sharp turns.
-        let target = lookahead_point(&path, here, p.lookahead).unwrap_or(goal_at);
+        // Follow: pure pursuit, slowing to stop at the end and on sharp turns.
+        let target = lookahead_point(&path, here, p.lookahead).unwrap_or(end);
         let a = profile.drive.max_decel_mps2;
-        // Stop at the goal although a command holds for a whole cycle (≈ the last one, dt):
+        // Stop at the end although a command holds for a whole cycle (≈ the last one, dt):
         // v·dt + v²/(2a) ≤ d.
-        let (ad, d) = (a * dt.max(0.0), (to_goal - 0.5 * p.tolerance).max(0.0));
+        let (ad, d) = (a * dt.max(0.0), ((end - here).norm() - stop_short).max(0.0));
         let v_stop = -ad + (ad * ad + 2.0 * a * d).sqrt();
         let v = p.speed.min(profile.drive.top_speed_mps).min(v_stop);
         let bearing = wrap_angle((target - here).y.atan2((target - here).x) - pose.rotation.angle());
         let max_omega = profile.drive.max_omega_radps;
+        if walker_near(&walkers, here) && inside_clearance(&cost, here) {
+            return make_way(self, ctx, &coarse, &cost, &pose, &lanes, &profile);
+        }
         if mover_close && let Some(out) = way_out(&cost, here) {
             return escape(self, ctx, &coarse, &pose, out, &profile);
         }
@@ -411,6 +484,11 @@ impl Leaf for Navigate {
             let _ = r.drive().stop();
         }
     }
+}
+
+/// Whether a walker of `walkers` is within [`MOVER_CLOSE_M`] of `here`.
+fn walker_near(walkers: &[(P2, V2)], here: P2) -> bool {
+    walkers.iter().any(|(at, _)| (here - at).norm() < MOVER_CLOSE_M)
 }
 
 /// Length of a polyline.
@@ -445,10 +523,72 @@ fn way_out(cost: &CostMap, here: P2) -> Option<P2> {
     crate::nav::costmap::nearest_free(cost, here).map(|(i, j)| g.center(i, j))
 }
 
+/// Where to wait for a path when the robot stands in a walker's lane: the [`aside`] spot, when
+/// it is clearly less in a lane than here. `None` outside lanes.
+fn yield_spot(cost: &CostMap, here: P2, lanes: &[(P2, V2)]) -> Option<P2> {
+    let g = &cost.grid;
+    let here_penalty = g.cell_of(here).map_or(0.0, |(i, j)| cost.penalty[g.index(i, j)]);
+    if here_penalty <= 0.0 {
+        return None;
+    }
+    aside(cost, here, lanes).filter(|&(_, penalty)| penalty < 0.5 * here_penalty).map(|(p, _)| p)
+}
+
+/// The free cell within [`YIELD_REACH_M`] that is least in any lane (nearer ones preferred: 0.2
+/// of the full lane weight per metre) and no nearer any walker of `lanes` than the robot is — it
+/// does not step towards what it makes way for — with its lane penalty.
+fn aside(cost: &CostMap, here: P2, lanes: &[(P2, V2)]) -> Option<(P2, f64)> {
+    let away = |p: P2| lanes.iter().all(|(at, _)| (p - at).norm() >= (here - at).norm() - 0.1);
+    let g = &cost.grid;
+    let (i0, j0) = g.cell_of(here)?;
+    let score = |k: usize, d: f64| cost.penalty[k] / LANE_WEIGHT + 0.2 * d;
+    let mut seen = vec![false; g.cells.len()];
+    let mut queue = std::collections::VecDeque::from([(i0, j0)]);
+    seen[g.index(i0, j0)] = true;
+    let mut best: Option<(f64, usize)> = None;
+    while let Some((i, j)) = queue.pop_front() {
+        let k = g.index(i, j);
+        let d = (g.center(i, j) - here).norm();
+        if cost.free(k) && away(g.center(i, j)) && best.is_none_or(|(s, _)| score(k, d) < s) {
+            best = Some((score(k, d), k));
+        }
+        for (di, dj) in [(-1i64, 0i64), (1, 0), (0, -1), (0, 1)] {
+            let (ni, nj) = (i as i64 + di, j as i64 + dj);
+            if ni < 0 || nj < 0 || ni as usize >= g.width || nj as usize >= g.height {
+                continue;
+            }
+            let (ni, nj) = (ni as usize, nj as usize);
+            let nk = g.index(ni, nj);
+            if !seen[nk] && (g.center(ni, nj) - here).norm() <= YIELD_REACH_M {
+                seen[nk] = true;
+                queue.push_back((ni, nj));
+            }
+        }
+    }
+    best.map(|(_, k)| (g.center(k % g.width, k / g.width), cost.penalty[k]))
+}
+
 /// Whether the robot at `here` stands inside some obstacle's clearance (its cell is not free).
 fn inside_clearance(cost: &CostMap, here: P2) -> bool {
     let g = &cost.grid;
     g.cell_of(here).is_some_and(|(i, j)| !cost.free(g.index(i, j)))
+}
+
+/// Something walked up to the robot: [`escape`] to the [`aside`] spot, or stand when every way
+/// out is towards a walker.
+fn make_way(
+    leaf: &mut Navigate,
+    ctx: &mut TickCtx<'_>,
+    grid: &Grid,
+    cost: &CostMap,
+    pose: &Isometry2<f64>,
+    lanes: &[(P2, V2)],
+    profile: &sparta_drivers::Profile,
+) -> Status {
+    match aside(cost, P2::from(pose.translation.vector), lanes) {
+        Some((spot, _)) => escape(leaf, ctx, grid, pose, spot, profile),
+        None => command(leaf, ctx, 0.0, 0.0),
+    }
 }
 
 /// Get out of the way of something that walked up, towards `out`, without turning on the spot
@@ -503,5 +643,47 @@ fn command(leaf: &mut Navigate, ctx: &mut TickCtx<'_>, v: f64, omega: f64) -> St
             ctx.say(e.to_string());
             leaf.finish(ctx, Status::Failure)
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Open floor 4 m × 4 m at 0.1 m, walls all round (inflation 0.3 m).
+    fn open() -> CostMap {
+        let mut g = Grid::new(P2::new(0.0, 0.0), 0.1, 40, 40, 0.0);
+        for k in 0..40 {
+            g.set(k, 0, 1.0);
+            g.set(k, 39, 1.0);
+            g.set(0, k, 1.0);
+            g.set(39, k, 1.0);
+        }
+        CostMap::new(&g, None, 0.3)
+    }
+
+    #[test]
+    fn a_walker_within_a_metre_and_a_half_is_near() {
+        let here = P2::new(2.0, 2.0);
+        assert!(walker_near(&[(P2::new(2.0, 3.0), V2::new(0.0, -0.3))], here));
+        assert!(walker_near(&[(P2::new(2.0, 3.0), V2::new(0.0, 0.3))], here), "walking off, still near");
+        assert!(!walker_near(&[(P2::new(2.0, 3.6), V2::new(0.0, -0.3))], here), "beyond 1.5 m");
+    }
+
+    #[test]
+    fn the_robot_waits_beside_a_lane_and_never_steps_towards_the_walker() {
+        let mut c = open();
+        // A walker at (2, 3.5) coming south down x = 2; its lane 1 m each side.
+        let walker = (P2::new(2.05, 3.45), V2::new(0.0, -1.0));
+        c.avoid_lane(walker.0, walker.1, 1.0, 5.0, LANE_WEIGHT);
+        let here = P2::new(2.05, 1.55);
+        let spot = yield_spot(&c, here, &[walker]).unwrap();
+        assert!((spot.x - 2.05).abs() >= 0.95, "out of the lane: {spot:?}");
+        assert!((spot - walker.0).norm() >= (here - walker.0).norm() - 0.1, "not towards it: {spot:?}");
+        // Outside every lane there is nothing to yield.
+        assert_eq!(yield_spot(&c, P2::new(3.45, 1.55), &[walker]), None);
+        // A walker below instead: the spot is no nearer it either.
+        let (spot, _) = aside(&c, here, &[(P2::new(2.05, 0.9), V2::new(0.0, 1.0))]).unwrap();
+        assert!((spot - P2::new(2.05, 0.9)).norm() >= (here - P2::new(2.05, 0.9)).norm() - 0.1);
     }
 }
