@@ -3,6 +3,13 @@
 //! prior map, inflated by the robot's radius) and follows the path by pure pursuit at the speed
 //! the tree gives it; at the goal it turns to the goal heading.
 //!
+//! **People and other things that move.** Echoes nothing settled explains are kept a wider berth
+//! (within the sensing horizon); tracked walkers also have their lane made costly, so the path
+//! crosses it rather than follows it, and one met head-on is passed on the right. Without a path,
+//! the robot waits beside a walker's lane rather than in it, and with a walker near it steps out
+//! of the way — never towards a walker. The route it follows is kept while it stays free and
+//! within 25 % of the cost of a fresh plan, so it does not flip between two ways round.
+//!
 //! **When dead reckoning puts the goal out of reach.** The goal is a pose in the world frame and
 //! the robot only knows its own pose by odometry (15–20 % of distance travelled on SPARTA, SPEC
 //! §5). When the robot has overshot in truth, the sensors show the goal wall *before* the
@@ -83,7 +90,9 @@ pub fn specs() -> Vec<LeafSpec> {
               obstacles on line: each cycle it plans with A* on the navigation map (`fuse`'s map \
               with the prior map burnt in) inflated by the robot radius plus `clearance_m`, and \
               follows the path by pure pursuit at `speed_mps`, capped by `max_speed_mps` and the \
-              profile's top speed, slowing for turns and to stop at the goal. Within `tolerance_m` it turns \
+              profile's top speed, slowing for turns and to stop at the goal. Walkers it tracks \
+              get their lane avoided (passed on the right when met head-on) and room made for \
+              them when near. Within `tolerance_m` it turns \
               to the goal heading and succeeds. A goal the sensors show cut off, within \
               `zone_sigmas` σ of the pose estimate's uncertainty, ends the drive there: success with \
               `goal_blocked`. Fails when no path opens for `patience_s`, without a map, or if the \
