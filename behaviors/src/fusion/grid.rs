@@ -116,6 +116,15 @@ impl Grid {
         out
     }
 
+    /// The cells sharing a side with cell (`i`, `j`) that lie on the grid.
+    pub fn neighbours4(&self, i: usize, j: usize) -> impl Iterator<Item = (usize, usize)> + '_ {
+        [(-1i64, 0i64), (1, 0), (0, -1), (0, 1)].into_iter().filter_map(move |(di, dj)| {
+            let (ni, nj) = (i as i64 + di, j as i64 + dj);
+            (ni >= 0 && nj >= 0 && (ni as usize) < self.width && (nj as usize) < self.height)
+                .then_some((ni as usize, nj as usize))
+        })
+    }
+
     /// The range of cells (inclusive-exclusive, clamped to the grid) whose centres may lie within
     /// `radius` of `p`: the window to visit for a sensor of that range.
     pub fn window(&self, p: P2, radius: f64) -> (std::ops::Range<usize>, std::ops::Range<usize>) {

@@ -561,12 +561,7 @@ fn aside(cost: &CostMap, here: P2, lanes: &[(P2, V2)]) -> Option<(P2, f64)> {
         if cost.free(k) && away(g.center(i, j)) && best.is_none_or(|(s, _)| score(k, d) < s) {
             best = Some((score(k, d), k));
         }
-        for (di, dj) in [(-1i64, 0i64), (1, 0), (0, -1), (0, 1)] {
-            let (ni, nj) = (i as i64 + di, j as i64 + dj);
-            if ni < 0 || nj < 0 || ni as usize >= g.width || nj as usize >= g.height {
-                continue;
-            }
-            let (ni, nj) = (ni as usize, nj as usize);
+        for (ni, nj) in g.neighbours4(i, j) {
             let nk = g.index(ni, nj);
             if !seen[nk] && (g.center(ni, nj) - here).norm() <= YIELD_REACH_M {
                 seen[nk] = true;

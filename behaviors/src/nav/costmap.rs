@@ -153,14 +153,11 @@ pub fn nearest_free(cost: &CostMap, p: P2) -> Option<(usize, usize)> {
         if cost.free(g.index(i, j)) {
             return Some((i, j));
         }
-        for (di, dj) in [(-1i64, 0i64), (1, 0), (0, -1), (0, 1)] {
-            let (ni, nj) = (i as i64 + di, j as i64 + dj);
-            if ni >= 0 && nj >= 0 && (ni as usize) < g.width && (nj as usize) < g.height {
-                let k = g.index(ni as usize, nj as usize);
-                if !seen[k] {
-                    seen[k] = true;
-                    queue.push_back((ni as usize, nj as usize));
-                }
+        for (ni, nj) in g.neighbours4(i, j) {
+            let k = g.index(ni, nj);
+            if !seen[k] {
+                seen[k] = true;
+                queue.push_back((ni, nj));
             }
         }
     }
