@@ -127,24 +127,22 @@ fn shorten(cost: &CostMap, pts: &[P2]) -> Vec<P2> {
 /// The lane penalty met along the segment `a`–`b`, in cell-penalty units (as [`shorten`] counts
 /// it along the path).
 fn lane_penalty(cost: &CostMap, a: P2, b: P2) -> f64 {
-    let steps = samples(cost, a, b).count().saturating_sub(1).max(1);
-    let per = (b - a).norm() / steps as f64 / cost.grid.resolution;
-    samples(cost, a, b).skip(1).map(|k| k.map_or(0.0, |k| cost.penalty[k]) * per).sum()
+    along_segment(cost, a, b, |k| k.map_or(0.0, |k| cost.penalty[k]))
 }
 
 /// What following the polyline `path` costs on `cost` (cell costs times the distance in cells,
 /// as the search counts them), ∞ when it passes a forbidden cell.
 pub fn path_cost(cost: &CostMap, path: &[P2]) -> f64 {
     path.windows(2)
-        .map(|w| {
-            let steps = samples(cost, w[0], w[1]).count().saturating_sub(1).max(1);
-            let per = (w[1] - w[0]).norm() / steps as f64 / cost.grid.resolution;
-            samples(cost, w[0], w[1])
-                .skip(1)
-                .map(|k| k.map_or(f64::INFINITY, |k| cost.cost(k)) * per)
-                .sum::<f64>()
-        })
+        .map(|w| along_segment(cost, w[0], w[1], |k| k.map_or(f64::INFINITY, |k| cost.cost(k))))
         .sum()
+}
+
+/// The sum of `per_cell` over the half-cell samples of `a`–`b` after the first, each weighted by
+/// the distance between samples in cells.
+fn along_segment(cost: &CostMap, a: P2, b: P2, per_cell: impl Fn(Option<usize>) -> f64) -> f64 {
+    let per = (b - a).norm() / steps(cost, a, b) as f64 / cost.grid.resolution;
+    samples(cost, a, b).skip(1).map(|k| per_cell(k) * per).sum()
 }
 
 /// Whether every cell the segment `a`–`b` passes (sampled at half a cell) is free.
@@ -152,10 +150,15 @@ pub fn clear(cost: &CostMap, a: P2, b: P2) -> bool {
     samples(cost, a, b).all(|k| k.is_some_and(|k| cost.free(k)))
 }
 
+/// How many half-cell steps (at least one) [`samples`] takes along `a`–`b`.
+fn steps(cost: &CostMap, a: P2, b: P2) -> usize {
+    ((b - a).norm() / (0.5 * cost.grid.resolution)).ceil().max(1.0) as usize
+}
+
 /// The cells (`None` off the map) at half-cell steps along `a`–`b`.
 fn samples(cost: &CostMap, a: P2, b: P2) -> impl Iterator<Item = Option<usize>> + '_ {
     let g = &cost.grid;
-    let steps = ((b - a).norm() / (0.5 * g.resolution)).ceil().max(1.0) as usize;
+    let steps = steps(cost, a, b);
     (0..=steps).map(move |s| {
         let p = a + (b - a) * (s as f64 / steps as f64);
         g.cell_of(p).map(|(i, j)| g.index(i, j))
