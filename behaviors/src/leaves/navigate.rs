@@ -362,8 +362,8 @@ impl Leaf for Navigate {
             cost.keep_away(m, extra);
         }
         let walkers = self.tracker.walkers(ctx.now);
-        let lanes: Vec<(P2, V2)> = walkers.iter().map(|&(at, v)| (at, v.normalize())).collect();
-        for &(at, dir) in &lanes {
+        for &(at, v) in &walkers {
+            let dir = v.normalize();
             // Closing in on the robot: take it as heading straight for it (a walker's heading is
             // uncertain, most of all as it turns round), and pass it on the right — its lane drawn
             // half a lane to the robot's left of it.
@@ -439,7 +439,7 @@ impl Leaf for Navigate {
                 // towards a walker.
                 if inside_clearance(&cost, here) {
                     if walker_near(&walkers, here) {
-                        return make_way(self, ctx, &coarse, &cost, &pose, &lanes, &profile);
+                        return make_way(self, ctx, &coarse, &cost, &pose, &walkers, &profile);
                     }
                     if mover_close && let Some(out) = way_out(&cost, here) {
                         return escape(self, ctx, &coarse, &pose, out, &profile);
@@ -449,7 +449,7 @@ impl Leaf for Navigate {
                     }
                 }
                 // Waiting in a walker's lane: wait beside it, where it will not walk into the robot.
-                let aside = yield_spot(&cost, here, &lanes)
+                let aside = yield_spot(&cost, here, &walkers)
                     .filter(|s| (s - here).norm() > coarse.resolution)
                     .and_then(|s| plan(&cost, here, s).map(|path| (path, s)));
                 match aside {
@@ -470,7 +470,7 @@ impl Leaf for Navigate {
         let bearing = wrap_angle((target - here).y.atan2((target - here).x) - pose.rotation.angle());
         let max_omega = profile.drive.max_omega_radps;
         if walker_near(&walkers, here) && inside_clearance(&cost, here) {
-            return make_way(self, ctx, &coarse, &cost, &pose, &lanes, &profile);
+            return make_way(self, ctx, &coarse, &cost, &pose, &walkers, &profile);
         }
         if mover_close && let Some(out) = way_out(&cost, here) {
             return escape(self, ctx, &coarse, &pose, out, &profile);
@@ -534,20 +534,20 @@ fn way_out(cost: &CostMap, here: P2) -> Option<P2> {
 
 /// Where to wait for a path when the robot stands in a walker's lane: the [`aside`] spot, when
 /// it is clearly less in a lane than here. `None` outside lanes.
-fn yield_spot(cost: &CostMap, here: P2, lanes: &[(P2, V2)]) -> Option<P2> {
+fn yield_spot(cost: &CostMap, here: P2, walkers: &[(P2, V2)]) -> Option<P2> {
     let g = &cost.grid;
     let here_penalty = g.cell_of(here).map_or(0.0, |(i, j)| cost.penalty[g.index(i, j)]);
     if here_penalty <= 0.0 {
         return None;
     }
-    aside(cost, here, lanes).filter(|&(_, penalty)| penalty < 0.5 * here_penalty).map(|(p, _)| p)
+    aside(cost, here, walkers).filter(|&(_, penalty)| penalty < 0.5 * here_penalty).map(|(p, _)| p)
 }
 
 /// The free cell within [`YIELD_REACH_M`] that is least in any lane (nearer ones preferred: 0.2
-/// of the full lane weight per metre) and no nearer any walker of `lanes` than the robot is — it
+/// of the full lane weight per metre) and no nearer any walker of `walkers` than the robot is — it
 /// does not step towards what it makes way for — with its lane penalty.
-fn aside(cost: &CostMap, here: P2, lanes: &[(P2, V2)]) -> Option<(P2, f64)> {
-    let away = |p: P2| lanes.iter().all(|(at, _)| (p - at).norm() >= (here - at).norm() - 0.1);
+fn aside(cost: &CostMap, here: P2, walkers: &[(P2, V2)]) -> Option<(P2, f64)> {
+    let away = |p: P2| walkers.iter().all(|(at, _)| (p - at).norm() >= (here - at).norm() - 0.1);
     let g = &cost.grid;
     let (i0, j0) = g.cell_of(here)?;
     let score = |k: usize, d: f64| cost.penalty[k] / LANE_WEIGHT + 0.2 * d;
@@ -586,10 +586,10 @@ fn make_way(
     grid: &Grid,
     cost: &CostMap,
     pose: &Isometry2<f64>,
-    lanes: &[(P2, V2)],
+    walkers: &[(P2, V2)],
     profile: &sparta_drivers::Profile,
 ) -> Status {
-    match aside(cost, P2::from(pose.translation.vector), lanes) {
+    match aside(cost, P2::from(pose.translation.vector), walkers) {
         Some((spot, _)) => escape(leaf, ctx, grid, pose, spot, profile),
         None => command(leaf, ctx, 0.0, 0.0),
     }
