@@ -478,11 +478,17 @@ impl Leaf for Navigate {
         if inside_clearance(&cost, here) && bearing.abs() > BACK_OFF_RAD {
             return back_off_or_turn(self, ctx, &coarse, &pose, target, &profile);
         }
-        if v < MIN_SPEED_MPS && bearing.abs() > TURN_FIRST_RAD {
-            // Blocked straight ahead (or told to stand): face the path on the spot.
-            return command(self, ctx, 0.0, (TURN_GAIN * bearing).clamp(-max_omega, max_omega));
-        }
+        // Slower into a turn ...
         let v = v * bearing.cos().max(0.0).powi(2).max(0.2);
+        if v < MIN_SPEED_MPS {
+            // ... and, slow (blocked straight ahead, turning hard, or told to stand), face the
+            // path at the turning gain, not at pure pursuit's rate for a creeping speed: a round
+            // robot turning on the spot comes no closer to anything. Far off the heading it
+            // turns on the spot.
+            let omega = (TURN_GAIN * bearing).clamp(-max_omega, max_omega);
+            let v = if bearing.abs() > TURN_FIRST_RAD { 0.0 } else { v };
+            return command(self, ctx, v, omega);
+        }
         let (v, omega) = steer(&pose, target, v, max_omega);
         command(self, ctx, v.unwrap_or(0.0), omega)
     }
