@@ -547,15 +547,19 @@ fn localize_pulls_a_displaced_estimate_back_onto_the_walls() {
 
 #[test]
 fn localize_does_not_claim_more_certainty_than_a_cycle_of_readings_gives() {
-    // The drive above. Driving steadily past the same walls, σ changes little from one cycle to
-    // the next once the first corrections are in (0.013–0.027 m); at x ≈ 3.8 m it drops from
-    // 0.027 to 0.003 m for one cycle and is back at 0.026 m the next: sonar 3 (135°) grazes the
-    // pillar's corner (3.4, 3.2), its predicted range jumps 1.26 → 2.21 m within the ±1 cm
-    // finite-difference step, and the filter takes that for a 48× sharper measurement.
-    let sds: Vec<f64> = Localizing::new().cycles(40, 0.3).into_iter().map(|(_, sd)| sd).collect();
-    for (t, w) in sds.windows(2).enumerate().skip(10) {
-        assert!(w[1] >= 0.5 * w[0], "cycle {}: σ {:.4} → {:.4} m", t + 2, w[0], w[1]);
-    }
+    // The drive above. While only the side walls are in range they fix y and the heading, not
+    // x: σ grows with the scale error's share of the distance driven. It drops sharply once, when
+    // the end wall comes within the sonar's 3.4 m and more readings match (cycle 21: 5 → 8
+    // readings, σ 0.090 → 0.022 m), and otherwise changes little from one cycle to the next.
+    // (Sonar 3 (135°) grazing the pillar's corner (3.4, 3.2) once made σ drop 9× for one cycle:
+    // its predicted range jumped 1.26 → 2.21 m within the ±1 cm finite-difference step, which the
+    // filter took for a far sharper measurement. Such a beam is not used.)
+    let cycles = Localizing::new().cycles(40, 0.3);
+    let drops: Vec<usize> =
+        cycles.windows(2).enumerate().filter(|(_, w)| w[1].1 < 0.5 * w[0].1).map(|(t, _)| t + 1).collect();
+    assert_eq!(drops.len(), 1, "sharp drops at cycles {drops:?}: {cycles:?}");
+    let t = drops[0];
+    assert!(cycles[t].0 >= cycles[t - 1].0 + 2, "cycle {t}: no new surface matched: {cycles:?}");
 }
 
 #[test]

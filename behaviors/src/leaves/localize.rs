@@ -16,8 +16,9 @@ pub fn specs() -> Vec<LeafSpec> {
         name: "localize",
         kind: LeafKind::Action,
         doc: "Corrects the dead-reckoned pose against the prior map with an extended Kalman \
-              filter: the pose uncertainty grows with the distance driven (the profile's \
-              odometry error) and shrinks with each sonar range of the latest scan (from \
+              filter that also learns the odometry's scale error and heading drift: the pose \
+              uncertainty grows with the distance driven (the profile's odometry error model) \
+              and shrinks with each sonar range of the latest scan (from \
               `sense`) that lies within `gate_sigmas` of what the walls and known obstacles \
               predict; the scan is moved with the correction before `fuse`. Echoes of unknown \
               or moving obstacles fail the gate. Writes the 1 σ position uncertainty. Succeeds \
@@ -78,14 +79,17 @@ impl Leaf for Localize {
             return Status::Failure;
         };
         let scene = self.scene.get_or_insert_with(|| prior.scene());
-        let filter = self.filter.get_or_insert_with(|| PoseFilter::new(gate));
+        let filter = self.filter.get_or_insert_with(|| PoseFilter::new(&profile, gate));
         filter.gate_sigmas = gate;
-        let pose = ctx.shared.pose_correction * odometry;
-        filter.predict(&profile, &odometry, pose.rotation.angle());
         let Some(scan) = ctx.shared.scan.as_mut() else {
             ctx.say("no scan: run `sense` first");
             return Status::Failure;
         };
+        // Dead reckoning corrected for the odometry errors learnt so far.
+        let motion = filter.predict(&profile, &odometry, &(ctx.shared.pose_correction * odometry));
+        ctx.shared.pose_correction = motion * ctx.shared.pose_correction;
+        move_scan(scan, &motion);
+        let pose = ctx.shared.pose_correction * odometry;
         let found = filter.update(scene, &profile, &scan.sonar, P2::from(pose.translation.vector));
         if let Some(c) = found {
             ctx.shared.pose_correction = c.delta * ctx.shared.pose_correction;
