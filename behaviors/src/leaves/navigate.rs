@@ -7,7 +7,10 @@
 //! (within the sensing horizon); tracked walkers also have their lane made costly, so the path
 //! crosses it rather than follows it, and one met head-on is passed on the right. Without a path,
 //! the robot waits beside a walker's lane rather than in it, and with a walker near it steps out
-//! of the way — never towards a walker. The route it follows is kept while it stays free and
+//! of the way — never towards a walker. Every command is last checked against the walkers'
+//! predicted positions ([`Guard`]: a small dynamic window): one that would let a walker come
+//! within the robot's radius + 0.15 m in the next 2 s — closing from behind, or arriving as the
+//! robot cuts across its lane — is swapped for the nearest one that would not. The route it follows is kept while it stays free and
 //! within 25 % of the cost of a fresh plan, so it does not flip between two ways round.
 //!
 //! **When dead reckoning puts the goal out of reach.** The goal is a pose in the world frame and
@@ -29,7 +32,7 @@ use crate::blackboard::{Key, Value, ValueType};
 use crate::fusion::Grid;
 use crate::leaf::{Args, Input, KeySpec, Leaf, LeafKind, LeafSpec, Literal, ParamDir, ParamSpec, TickCtx};
 use crate::nav::costmap::OCCUPIED;
-use crate::nav::{CostMap, lookahead_point, path_cost, plan, rest_of, steer};
+use crate::nav::{CostMap, Guard, lookahead_point, path_cost, plan, rest_of, steer};
 use crate::status::Status;
 
 /// Turn gain at the goal (1/s per radian of heading error).
@@ -66,6 +69,12 @@ const YIELD_REACH_M: f64 = 2.0;
 const KEEP_COURSE: f64 = 1.25;
 /// ... farther than this from the goal (closer, the plan is the final approach).
 const KEEP_COURSE_BEYOND_M: f64 = 1.5;
+/// Distance kept beyond the robot's radius from a walker's tracked point (the middle of its
+/// echoes, on the near side of the person) by [`Guard`], metres.
+const WALKER_KEEP_M: f64 = 0.15;
+/// [`Guard`] may pick up to this speed to get out of a walker's way even when the tree's speed
+/// is lower (its rollouts keep the static clearance), m/s.
+const GUARD_MIN_TOP_MPS: f64 = 0.5;
 /// The planned path may be this much longer than the straight line before the goal counts as
 /// cut off (with [`DETOUR_SLACK_M`]): a path around the whole obstacle the goal is behind.
 const DETOUR_FACTOR: f64 = 1.5;
@@ -92,7 +101,8 @@ pub fn specs() -> Vec<LeafSpec> {
               follows the path by pure pursuit at `speed_mps`, capped by `max_speed_mps` and the \
               profile's top speed, slowing for turns and to stop at the goal. Walkers it tracks \
               get their lane avoided (passed on the right when met head-on) and room made for \
-              them when near. Within `tolerance_m` it turns \
+              them when near; a command that would let one within the robot's radius + 0.15 m \
+              in the next 2 s is swapped for the nearest that would not. Within `tolerance_m` it turns \
               to the goal heading and succeeds. A goal the sensors show cut off, within \
               `zone_sigmas` σ of the pose estimate's uncertainty, ends the drive there: success with \
               `goal_blocked`. Fails when no path opens for `patience_s`, without a map, or if the \
@@ -196,6 +206,7 @@ pub fn specs() -> Vec<LeafSpec> {
                 },
                 state: State::default(),
                 tracker: Default::default(),
+                guard: None,
             }))
         },
     }]
@@ -233,6 +244,8 @@ struct Navigate {
     keys: Keys,
     state: State,
     tracker: crate::nav::movers::MoverTracker,
+    /// This cycle's [`Guard`] and the pose it checks from (none before the map is read).
+    guard: Option<(Guard, Isometry2<f64>)>,
 }
 
 /// The numeric parameters of one tick, checked.
@@ -297,6 +310,7 @@ impl Leaf for Navigate {
         if !ctx.resumed {
             self.state = State::default();
         }
+        self.guard = None;
         let p = match self.params(ctx) {
             Ok(p) => p,
             Err(e) => {
@@ -346,6 +360,7 @@ impl Leaf for Navigate {
         let factor = (p.plan_resolution / map.resolution).round().max(1.0) as usize;
         let coarse: Grid = within_horizon(map, prior, here, horizon).coarsened_max(factor);
         let mut cost = CostMap::new(&coarse, None, profile.drive.robot_radius_m + p.clearance);
+        let static_clearance = cost.clearance.clone();
         // Something that moved in may come V_obs closer while the robot reacts.
         let extra = profile.v_obs_mps * MOVER_REACTION_S;
         let mover_close = ctx.shared.movers().any(|m| (m - here).norm() < MOVER_CLOSE_M);
@@ -362,6 +377,20 @@ impl Leaf for Navigate {
             cost.keep_away(m, extra);
         }
         let walkers = self.tracker.walkers(ctx.now);
+        // Every command from here on is checked against the walkers ([`Guard`]).
+        self.guard = Some((
+            Guard {
+                walkers: walkers.clone(),
+                clearance: static_clearance,
+                grid: coarse.like(0.0),
+                robot_radius: profile.drive.robot_radius_m,
+                keep: profile.drive.robot_radius_m + WALKER_KEEP_M,
+                decel: profile.drive.max_decel_mps2,
+                top_speed: p.speed.max(GUARD_MIN_TOP_MPS).min(profile.drive.top_speed_mps),
+                max_omega: profile.drive.max_omega_radps,
+            },
+            pose,
+        ));
         for &(at, v) in &walkers {
             let dir = v.normalize();
             // Closing in on the robot: take it as heading straight for it (a walker's heading is
@@ -646,6 +675,10 @@ fn back_off_or_turn(
 
 /// Command the base; a refusal (pressed bumper) or link failure fails the leaf.
 fn command(leaf: &mut Navigate, ctx: &mut TickCtx<'_>, v: f64, omega: f64) -> Status {
+    let (v, omega) = match &leaf.guard {
+        Some((guard, pose)) => guard.filter(pose, v, omega),
+        None => (v, omega),
+    };
     let Some(robot) = ctx.robot() else { return Status::Failure };
     match robot.drive().command(v, omega) {
         Ok(()) => Status::Running,

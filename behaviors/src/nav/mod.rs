@@ -3,6 +3,7 @@
 
 pub mod astar;
 pub mod costmap;
+pub mod guard;
 pub mod localize;
 pub mod movers;
 pub mod prior;
@@ -10,5 +11,6 @@ pub mod pursuit;
 
 pub use astar::{path_cost, plan};
 pub use costmap::CostMap;
+pub use guard::Guard;
 pub use prior::PriorMap;
 pub use pursuit::{lookahead_point, rest_of, steer};

@@ -1,0 +1,222 @@
+//! The last check on every drive command while people walk near: a dynamic window (Fox, Burgard
+//! & Thrun 1997) over a handful of commands, against the walkers the robot tracks, taken to keep
+//! their velocity. The plan already avoids walkers' lanes; this catches the moments it cannot —
+//! a walker closing in from behind or from the side, or the robot about to cut across a lane
+//! just as someone arrives — since a simulated (or a distracted) person does not step aside.
+//!
+//! A command is rolled out for [`REACT_S`] (about two SID cycles: the next cycles decide
+//! again), then braked at the profile's deceleration to a stand, and the robot is held there to
+//! [`HORIZON_S`]. It is safe when it keeps [`Guard::keep`] from every walker over that time — or,
+//! with a walker nearer than that already, no less than it has now — and keeps its distance
+//! from what stands still ([`Guard::static_ok`]). An unsafe command is replaced by the safe
+//! candidate nearest it; with none safe, by the one that keeps farthest from the walkers.
+
+use nalgebra::Isometry2;
+use sparta_drivers::geometry::{P2, V2};
+
+use crate::fusion::Grid;
+
+/// How long a command is held before braking, seconds.
+pub const REACT_S: f64 = 0.5;
+/// How far ahead walkers are predicted, seconds.
+pub const HORIZON_S: f64 = 2.0;
+/// Rollout step, seconds.
+const STEP_S: f64 = 0.1;
+/// Walkers farther than this are not checked, metres.
+pub const RANGE_M: f64 = 3.0;
+/// Candidate speeds (m/s, capped by [`Guard::top_speed`]) and turn rates (fractions of the most).
+const SPEEDS: [f64; 8] = [-0.3, -0.15, 0.0, 0.15, 0.3, 0.5, 0.7, 0.85];
+const TURNS: [f64; 5] = [-1.0, -0.5, 0.0, 0.5, 1.0];
+/// Static clearance kept beyond the robot's radius, metres (the cost map's distances are
+/// between cell centres).
+const STATIC_MARGIN_M: f64 = 0.03;
+
+/// What the guard checks against.
+#[derive(Debug, Clone)]
+pub struct Guard {
+    /// Tracked walkers: where each is now and its velocity.
+    pub walkers: Vec<(P2, V2)>,
+    /// Per cell of `grid`, the distance to the nearest obstacle cell (nothing that moves).
+    pub clearance: Vec<f64>,
+    /// The geometry of `clearance`'s cells.
+    pub grid: Grid,
+    pub robot_radius: f64,
+    /// Distance kept from a walker's tracked point (the middle of its echoes), metres.
+    pub keep: f64,
+    pub decel: f64,
+    pub top_speed: f64,
+    pub max_omega: f64,
+}
+
+/// How a rollout went.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Rollout {
+    /// The least distance to any walker.
+    walker_m: f64,
+    /// Whether it kept clear of what stands still.
+    static_ok: bool,
+}
+
+impl Guard {
+    /// Whether any walker is within [`RANGE_M`] of `here`.
+    pub fn active(&self, here: P2) -> bool {
+        self.walkers.iter().any(|(at, _)| (at - here).norm() < RANGE_M)
+    }
+
+    /// The command to send instead of (`v`, `omega`) for a robot at `pose` (module doc).
+    pub fn filter(&self, pose: &Isometry2<f64>, v: f64, omega: f64) -> (f64, f64) {
+        let here = P2::from(pose.translation.vector);
+        if !self.active(here) {
+            return (v, omega);
+        }
+        let now = self.walker_distance(here, 0.0);
+        let needed = self.keep.min(now - 0.05);
+        let safe = |r: &Rollout| r.static_ok && r.walker_m >= needed;
+        if safe(&self.rollout(pose, v, omega)) {
+            return (v, omega);
+        }
+        let top = self.top_speed;
+        let candidates = SPEEDS
+            .iter()
+            .map(|s| s.clamp(-top, top))
+            .flat_map(|s| TURNS.iter().map(move |t| (s, t * self.max_omega)).chain([(s, omega)]))
+            .map(|(s, w)| ((s, w), self.rollout(pose, s, w)));
+        let mut nearest: Option<(f64, (f64, f64))> = None;
+        let mut farthest: Option<(f64, (f64, f64))> = None;
+        for (c, r) in candidates {
+            if safe(&r) {
+                let d = (c.0 - v).abs() + 0.2 * (c.1 - omega).abs();
+                if nearest.is_none_or(|(b, _)| d < b) {
+                    nearest = Some((d, c));
+                }
+            }
+            if r.static_ok && farthest.is_none_or(|(b, _)| r.walker_m > b) {
+                farthest = Some((r.walker_m, c));
+            }
+        }
+        nearest.or(farthest).map_or((0.0, 0.0), |(_, c)| c)
+    }
+
+    /// The least distance from `p` to a walker at time `t` from now.
+    fn walker_distance(&self, p: P2, t: f64) -> f64 {
+        self.walkers.iter().map(|(at, vel)| (at + vel * t - p).norm()).fold(f64::INFINITY, f64::min)
+    }
+
+    /// The clearance from what stands still at `p` (0 off the grid).
+    fn clearance_at(&self, p: P2) -> f64 {
+        self.grid.cell_of(p).map_or(0.0, |(i, j)| self.clearance[self.grid.index(i, j)])
+    }
+
+    /// Drive (`v`, `omega`) for [`REACT_S`], brake to a stand, hold to [`HORIZON_S`].
+    fn rollout(&self, pose: &Isometry2<f64>, v: f64, omega: f64) -> Rollout {
+        let (mut x, mut y, mut th) = (pose.translation.x, pose.translation.y, pose.rotation.angle());
+        let start = self.clearance_at(P2::new(x, y));
+        let floor = start.min(self.robot_radius + STATIC_MARGIN_M) - 0.02;
+        let mut speed = v;
+        let mut out = Rollout { walker_m: self.walker_distance(P2::new(x, y), 0.0), static_ok: true };
+        let steps = (HORIZON_S / STEP_S).round() as usize;
+        for n in 1..=steps {
+            let t = n as f64 * STEP_S;
+            if t > REACT_S {
+                let slower = (speed.abs() - self.decel * STEP_S).max(0.0);
+                speed = slower.copysign(speed);
+            }
+            let turning = if t > REACT_S && speed == 0.0 { 0.0 } else { omega };
+            th += turning * STEP_S;
+            x += speed * th.cos() * STEP_S;
+            y += speed * th.sin() * STEP_S;
+            let p = P2::new(x, y);
+            if speed != 0.0 && self.clearance_at(p) < floor {
+                out.static_ok = false;
+            }
+            out.walker_m = out.walker_m.min(self.walker_distance(p, t));
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::nav::CostMap;
+
+    /// Open floor 6 m × 6 m at 0.1 m, walls all round; its static clearance.
+    fn floor() -> (Grid, Vec<f64>) {
+        let mut g = Grid::new(P2::new(0.0, 0.0), 0.1, 60, 60, 0.0);
+        for k in 0..60 {
+            g.set(k, 0, 1.0);
+            g.set(k, 59, 1.0);
+            g.set(0, k, 1.0);
+            g.set(59, k, 1.0);
+        }
+        let clearance = CostMap::new(&g, None, 0.38).clearance;
+        (g, clearance)
+    }
+
+    fn guard(walkers: &[(P2, V2)], g: &Grid, c: &[f64]) -> Guard {
+        Guard {
+            walkers: walkers.to_vec(),
+            clearance: c.to_vec(),
+            grid: g.clone(),
+            robot_radius: 0.38,
+            keep: 0.53,
+            decel: 1.0,
+            top_speed: 0.85,
+            max_omega: 1.57,
+        }
+    }
+
+    fn pose(x: f64, y: f64, heading_deg: f64) -> Isometry2<f64> {
+        Isometry2::new(nalgebra::Vector2::new(x, y), heading_deg.to_radians())
+    }
+
+    #[test]
+    fn a_command_clear_of_every_walker_passes_unchanged() {
+        let (g, c) = floor();
+        // Walking away, 2 m ahead, slower than the robot brakes to.
+        let w = [(P2::new(4.0, 3.0), V2::new(0.3, 0.0))];
+        assert_eq!(guard(&w, &g, &c).filter(&pose(2.0, 3.0, 0.0), 0.3, 0.0), (0.3, 0.0));
+        // Nobody within range.
+        let far = [(P2::new(5.5, 5.5), V2::new(-0.3, 0.0))];
+        assert_eq!(guard(&far, &g, &c).filter(&pose(1.0, 1.0, 0.0), 0.5, 0.2), (0.5, 0.2));
+    }
+
+    #[test]
+    fn standing_in_a_walkers_way_is_not_safe() {
+        let (g, c) = floor();
+        // Someone walks west along y = 3 at 0.4 m/s, 1.2 m east of a robot standing on the line:
+        // in 2 s they would be 0.4 m from its centre. The guard moves the robot off the line.
+        let w = [(P2::new(3.7, 3.0), V2::new(-0.4, 0.0))];
+        let gd = guard(&w, &g, &c);
+        let start = pose(2.5, 3.0, 90.0);
+        let (v, omega) = gd.filter(&start, 0.0, 0.0);
+        assert_ne!((v, omega), (0.0, 0.0));
+        let r = gd.rollout(&start, v, omega);
+        assert!(r.static_ok && r.walker_m >= 0.53, "{r:?} for ({v}, {omega})");
+    }
+
+    #[test]
+    fn a_walker_closing_from_behind_is_outrun_or_let_by() {
+        let (g, c) = floor();
+        // The robot creeps east at 0.15 m/s; someone walks east behind it at 0.4 m/s, 0.9 m back.
+        let w = [(P2::new(1.6, 3.0), V2::new(0.4, 0.0))];
+        let gd = guard(&w, &g, &c);
+        let start = pose(2.5, 3.0, 0.0);
+        assert!(gd.rollout(&start, 0.15, 0.0).walker_m < 0.53, "the creep would be caught up");
+        let (v, omega) = gd.filter(&start, 0.15, 0.0);
+        let r = gd.rollout(&start, v, omega);
+        assert!(r.static_ok && r.walker_m >= 0.53, "{r:?} for ({v}, {omega})");
+    }
+
+    #[test]
+    fn no_escape_runs_into_a_wall() {
+        let (g, c) = floor();
+        // Backed against the west wall (clearance 0.45 m), a walker coming straight at it along
+        // y = 3: whatever the guard picks keeps off the wall.
+        let w = [(P2::new(1.8, 3.0), V2::new(-0.4, 0.0))];
+        let gd = guard(&w, &g, &c);
+        let start = pose(0.55, 3.0, 180.0);
+        let (v, omega) = gd.filter(&start, 0.0, 0.0);
+        assert!(gd.rollout(&start, v, omega).static_ok, "({v}, {omega})");
+    }
+}
