@@ -531,7 +531,11 @@ fn run_world(
     };
     let shown = program.clone();
     let mut printer = TickPrinter::default();
+    // Whether the tree drives to the mission's docking pose (it reads `goal_pose`): only then is
+    // the final pose against it worth a line of the summary (the JSON always has it).
+    let mut docks = false;
     let result = sparta_engine::sim_run::run(program, loaded.world, loaded.profile, &opts, |m, _| {
+        docks = m.blackboard().layout().key("goal_pose").is_some();
         printer.print(&shown, m.trace(), trace)
     });
     let r = match result {
@@ -557,7 +561,7 @@ fn run_world(
             r.collisions,
             r.min_clearance_m
         );
-        if let (Some(e), Some(h)) = (r.final_position_error_m, r.final_heading_error_deg) {
+        if let (true, Some(e), Some(h)) = (docks, r.final_position_error_m, r.final_heading_error_deg) {
             err!("final pose against the docking pose: {e:.2} m, {h:.1}°");
         }
         if let Some(reason) = &r.reason {

@@ -528,3 +528,28 @@ fn a_run_stopped_by_the_guard_exits_1_and_says_why() {
         (Some("failure"), Some("SID cycle overran its budget: stopped"))
     );
 }
+
+#[test]
+fn the_run_summary_gives_the_docking_error_only_for_a_tree_that_docks() {
+    // `trees/square.yaml` (the README's first command) never reads `goal_pose`: the docking
+    // pose 8 m away is no error of its. `adaptive_nav` drives there. The JSON has it either way.
+    let trees = Path::new(env!("CARGO_MANIFEST_DIR")).join("../trees");
+    let world = worlds_dir().join("workspace_1.yaml");
+    let summary = |tree: &str, json: bool| {
+        let path = trees.join(tree);
+        let mut args = vec!["run", path.to_str().unwrap(), "--world", world.to_str().unwrap()];
+        if json {
+            args.push("--json");
+        }
+        let out = sparta(&args);
+        assert_eq!(out.status.code(), Some(0), "{tree}: {}", String::from_utf8_lossy(&out.stderr));
+        (String::from_utf8_lossy(&out.stderr).into_owned(), String::from_utf8_lossy(&out.stdout).into_owned())
+    };
+    let (err, _) = summary("square.yaml", false);
+    assert!(err.contains("success") && !err.contains("docking pose"), "{err}");
+    let (err, _) = summary("adaptive_nav.yaml", false);
+    assert!(err.contains("final pose against the docking pose"), "{err}");
+    let (_, out) = summary("square.yaml", true);
+    let v: serde_json::Value = serde_json::from_str(&out).expect("one JSON object");
+    assert!(v["final_position_error_m"].as_f64().is_some_and(|e| e > 8.0), "{v}");
+}
