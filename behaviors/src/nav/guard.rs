@@ -40,11 +40,15 @@ pub struct Guard {
     pub clearance: Vec<f64>,
     /// The geometry of `clearance`'s cells.
     pub grid: Grid,
+    /// The robot's radius, metres.
     pub robot_radius: f64,
     /// Distance kept from a walker's tracked point (the middle of its echoes), metres.
     pub keep: f64,
+    /// Braking deceleration of the rollouts, m/s².
     pub decel: f64,
+    /// The fastest candidate speed, m/s.
     pub top_speed: f64,
+    /// The fastest candidate turn rate, rad/s.
     pub max_omega: f64,
 }
 
