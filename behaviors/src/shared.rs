@@ -115,11 +115,8 @@ impl Shared {
                         // Where on the arc: where the fused map (earlier scans, other beams, other
                         // viewpoints) does not already show free floor — all of it when nothing
                         // narrows it.
-                        let likely = |p: &P2| {
-                            fused
-                                .cell_of(*p)
-                                .is_none_or(|(i, j)| fused.cells[fused.index(i, j)] >= ARC_LIKELY)
-                        };
+                        let likely =
+                            |p: &P2| fused.cell_of(*p).is_none_or(|(i, j)| fused.get(i, j) >= ARC_LIKELY);
                         let narrowed: Vec<P2> = arc.iter().copied().filter(likely).collect();
                         let points = if narrowed.is_empty() { &arc[..] } else { &narrowed[..] };
                         self.movers.extend(points.iter().map(|&p| (p, stamp)));

@@ -62,6 +62,11 @@ impl Grid {
         j * self.width + i
     }
 
+    /// The index of the cell `p` lies in; `None` off the grid.
+    pub fn index_of(&self, p: P2) -> Option<usize> {
+        self.cell_of(p).map(|(i, j)| self.index(i, j))
+    }
+
     /// The value of cell (i, j).
     #[inline]
     pub fn get(&self, i: usize, j: usize) -> f64 {
@@ -139,6 +144,20 @@ impl Grid {
             lo(p.y, self.origin.y, self.height)..hi(p.y, self.origin.y, self.height),
         )
     }
+}
+
+/// An open square floor of `n` × `n` cells of `resolution` metres from the origin, with a wall
+/// of occupied cells (1) all round: the planning tests' room.
+#[cfg(test)]
+pub(crate) fn walled_square(n: usize, resolution: f64) -> Grid {
+    let mut g = Grid::new(P2::new(0.0, 0.0), resolution, n, n, 0.0);
+    for k in 0..n {
+        g.set(k, 0, 1.0);
+        g.set(k, n - 1, 1.0);
+        g.set(0, k, 1.0);
+        g.set(n - 1, k, 1.0);
+    }
+    g
 }
 
 #[cfg(test)]

@@ -95,7 +95,7 @@ impl Leaf for Localize {
             ctx.shared.pose_correction = c.delta * ctx.shared.pose_correction;
             move_scan(scan, &c.delta);
         }
-        let sd = (filter.cov[(0, 0)] + filter.cov[(1, 1)]).max(0.0).sqrt();
+        let sd = filter.position_sd();
         ctx.shared.position_sd_m = Some(sd);
         ctx.bb.set(self.keys[0], Value::Int(found.map_or(0, |c| c.inliers) as i64));
         ctx.bb.set(self.keys[1], Value::Float(sd));

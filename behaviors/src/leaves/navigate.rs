@@ -10,8 +10,9 @@
 //! of the way — never towards a walker. Every command is last checked against the walkers'
 //! predicted positions ([`Guard`]: a small dynamic window): one that would let a walker come
 //! within the robot's radius + 0.15 m in the next 2 s — closing from behind, or arriving as the
-//! robot cuts across its lane — is swapped for the nearest one that would not. The route it follows is kept while it stays free and
-//! within 25 % of the cost of a fresh plan, so it does not flip between two ways round.
+//! robot cuts across its lane — is swapped for the nearest one that would not. The route it
+//! follows is kept while it stays free and within 25 % of the cost of a fresh plan, so it does
+//! not flip between two ways round.
 //!
 //! **When dead reckoning puts the goal out of reach.** The goal is a pose in the world frame and
 //! the robot only knows its own pose by odometry (15–20 % of distance travelled on SPARTA, SPEC
@@ -360,7 +361,7 @@ impl Leaf for Navigate {
         let factor = (p.plan_resolution / map.resolution).round().max(1.0) as usize;
         let coarse: Grid = within_horizon(map, prior, here, horizon).coarsened_max(factor);
         let mut cost = CostMap::new(&coarse, None, profile.drive.robot_radius_m + p.clearance);
-        let static_clearance = cost.clearance.clone();
+        let what_stands = cost.clone();
         // Something that moved in may come V_obs closer while the robot reacts.
         let extra = profile.v_obs_mps * MOVER_REACTION_S;
         let mover_close = ctx.shared.movers().any(|m| (m - here).norm() < MOVER_CLOSE_M);
@@ -381,8 +382,7 @@ impl Leaf for Navigate {
         self.guard = Some((
             Guard {
                 walkers: walkers.clone(),
-                clearance: static_clearance,
-                grid: coarse.like(0.0),
+                standing: what_stands,
                 robot_radius: profile.drive.robot_radius_m,
                 keep: profile.drive.robot_radius_m + WALKER_KEEP_M,
                 decel: profile.drive.max_decel_mps2,
@@ -414,7 +414,7 @@ impl Leaf for Navigate {
         );
 
         // Cut off: no path, a goal inside an obstacle's clearance, or only a long way round.
-        let goal_free = coarse.cell_of(goal_at).is_some_and(|(i, j)| cost.free(coarse.index(i, j)));
+        let goal_free = coarse.index_of(goal_at).is_some_and(|k| cost.free(k));
         let end_reached = path.as_ref().is_some_and(|pts| {
             pts.last().is_some_and(|e| (e - here).norm() <= p.tolerance.max(coarse.resolution * 1.5))
         });
@@ -571,7 +571,7 @@ fn way_out(cost: &CostMap, here: P2) -> Option<P2> {
 /// it is clearly less in a lane than here. `None` outside lanes.
 fn yield_spot(cost: &CostMap, here: P2, walkers: &[(P2, V2)]) -> Option<P2> {
     let g = &cost.grid;
-    let here_penalty = g.cell_of(here).map_or(0.0, |(i, j)| cost.penalty[g.index(i, j)]);
+    let here_penalty = g.index_of(here).map_or(0.0, |k| cost.penalty[k]);
     if here_penalty <= 0.0 {
         return None;
     }
@@ -609,8 +609,7 @@ fn aside(cost: &CostMap, here: P2, walkers: &[(P2, V2)]) -> Option<(P2, f64)> {
 
 /// Whether the robot at `here` stands inside some obstacle's clearance (its cell is not free).
 fn inside_clearance(cost: &CostMap, here: P2) -> bool {
-    let g = &cost.grid;
-    g.cell_of(here).is_some_and(|(i, j)| !cost.free(g.index(i, j)))
+    cost.grid.index_of(here).is_some_and(|k| !cost.free(k))
 }
 
 /// Something walked up to the robot: [`escape`] to the [`aside`] spot, or stand when every way
@@ -695,14 +694,7 @@ mod tests {
 
     /// Open floor 4 m × 4 m at 0.1 m, walls all round (inflation 0.3 m).
     fn open() -> CostMap {
-        let mut g = Grid::new(P2::new(0.0, 0.0), 0.1, 40, 40, 0.0);
-        for k in 0..40 {
-            g.set(k, 0, 1.0);
-            g.set(k, 39, 1.0);
-            g.set(0, k, 1.0);
-            g.set(39, k, 1.0);
-        }
-        CostMap::new(&g, None, 0.3)
+        CostMap::new(&crate::fusion::grid::walled_square(40, 0.1), None, 0.3)
     }
 
     #[test]

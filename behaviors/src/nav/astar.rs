@@ -103,7 +103,7 @@ fn shorten(cost: &CostMap, pts: &[P2]) -> Vec<P2> {
         return pts.to_vec();
     }
     let res = cost.grid.resolution;
-    let pen = |p: P2| cost.grid.cell_of(p).map_or(0.0, |(i, j)| cost.penalty[cost.grid.index(i, j)]);
+    let pen = |p: P2| cost.grid.index_of(p).map_or(0.0, |k| cost.penalty[k]);
     // Lane penalty met along the path up to each point, in cell-penalty units.
     let mut met = vec![0.0; pts.len()];
     for m in 1..pts.len() {
@@ -159,10 +159,7 @@ fn steps(cost: &CostMap, a: P2, b: P2) -> usize {
 fn samples(cost: &CostMap, a: P2, b: P2) -> impl Iterator<Item = Option<usize>> + '_ {
     let g = &cost.grid;
     let steps = steps(cost, a, b);
-    (0..=steps).map(move |s| {
-        let p = a + (b - a) * (s as f64 / steps as f64);
-        g.cell_of(p).map(|(i, j)| g.index(i, j))
-    })
+    (0..=steps).map(move |s| g.index_of(a + (b - a) * (s as f64 / steps as f64)))
 }
 
 #[cfg(test)]

@@ -14,7 +14,7 @@
 use nalgebra::Isometry2;
 use sparta_drivers::geometry::{P2, V2};
 
-use crate::fusion::Grid;
+use crate::nav::CostMap;
 
 /// How long a command is held before braking, seconds.
 pub const REACT_S: f64 = 0.5;
@@ -36,10 +36,9 @@ const STATIC_MARGIN_M: f64 = 0.03;
 pub struct Guard {
     /// Tracked walkers: where each is now and its velocity.
     pub walkers: Vec<(P2, V2)>,
-    /// Per cell of `grid`, the distance to the nearest obstacle cell (nothing that moves).
-    pub clearance: Vec<f64>,
-    /// The geometry of `clearance`'s cells.
-    pub grid: Grid,
+    /// The cost map of what stands still (before anything that moves is kept away from): its
+    /// clearance is what a rollout keeps.
+    pub standing: CostMap,
     /// The robot's radius, metres.
     pub robot_radius: f64,
     /// Distance kept from a walker's tracked point (the middle of its echoes), metres.
@@ -108,7 +107,7 @@ impl Guard {
 
     /// The clearance from what stands still at `p` (0 off the grid).
     fn clearance_at(&self, p: P2) -> f64 {
-        self.grid.cell_of(p).map_or(0.0, |(i, j)| self.clearance[self.grid.index(i, j)])
+        self.standing.grid.index_of(p).map_or(0.0, |k| self.standing.clearance[k])
     }
 
     /// Drive (`v`, `omega`) for [`REACT_S`], brake to a stand, hold to [`HORIZON_S`].
@@ -142,26 +141,16 @@ impl Guard {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::nav::CostMap;
 
-    /// Open floor 6 m × 6 m at 0.1 m, walls all round; its static clearance.
-    fn floor() -> (Grid, Vec<f64>) {
-        let mut g = Grid::new(P2::new(0.0, 0.0), 0.1, 60, 60, 0.0);
-        for k in 0..60 {
-            g.set(k, 0, 1.0);
-            g.set(k, 59, 1.0);
-            g.set(0, k, 1.0);
-            g.set(59, k, 1.0);
-        }
-        let clearance = CostMap::new(&g, None, 0.38).clearance;
-        (g, clearance)
+    /// Open floor 6 m × 6 m at 0.1 m, walls all round.
+    fn floor() -> CostMap {
+        CostMap::new(&crate::fusion::grid::walled_square(60, 0.1), None, 0.38)
     }
 
-    fn guard(walkers: &[(P2, V2)], g: &Grid, c: &[f64]) -> Guard {
+    fn guard(walkers: &[(P2, V2)], standing: &CostMap) -> Guard {
         Guard {
             walkers: walkers.to_vec(),
-            clearance: c.to_vec(),
-            grid: g.clone(),
+            standing: standing.clone(),
             robot_radius: 0.38,
             keep: 0.53,
             decel: 1.0,
@@ -176,22 +165,22 @@ mod tests {
 
     #[test]
     fn a_command_clear_of_every_walker_passes_unchanged() {
-        let (g, c) = floor();
+        let f = floor();
         // Walking away, 2 m ahead, slower than the robot brakes to.
         let w = [(P2::new(4.0, 3.0), V2::new(0.3, 0.0))];
-        assert_eq!(guard(&w, &g, &c).filter(&pose(2.0, 3.0, 0.0), 0.3, 0.0), (0.3, 0.0));
+        assert_eq!(guard(&w, &f).filter(&pose(2.0, 3.0, 0.0), 0.3, 0.0), (0.3, 0.0));
         // Nobody within range.
         let far = [(P2::new(5.5, 5.5), V2::new(-0.3, 0.0))];
-        assert_eq!(guard(&far, &g, &c).filter(&pose(1.0, 1.0, 0.0), 0.5, 0.2), (0.5, 0.2));
+        assert_eq!(guard(&far, &f).filter(&pose(1.0, 1.0, 0.0), 0.5, 0.2), (0.5, 0.2));
     }
 
     #[test]
     fn standing_in_a_walkers_way_is_not_safe() {
-        let (g, c) = floor();
+        let f = floor();
         // Someone walks west along y = 3 at 0.4 m/s, 1.2 m east of a robot standing on the line:
         // in 2 s they would be 0.4 m from its centre. The guard moves the robot off the line.
         let w = [(P2::new(3.7, 3.0), V2::new(-0.4, 0.0))];
-        let gd = guard(&w, &g, &c);
+        let gd = guard(&w, &f);
         let start = pose(2.5, 3.0, 90.0);
         let (v, omega) = gd.filter(&start, 0.0, 0.0);
         assert_ne!((v, omega), (0.0, 0.0));
@@ -201,10 +190,10 @@ mod tests {
 
     #[test]
     fn a_walker_closing_from_behind_is_outrun_or_let_by() {
-        let (g, c) = floor();
+        let f = floor();
         // The robot creeps east at 0.15 m/s; someone walks east behind it at 0.4 m/s, 0.9 m back.
         let w = [(P2::new(1.6, 3.0), V2::new(0.4, 0.0))];
-        let gd = guard(&w, &g, &c);
+        let gd = guard(&w, &f);
         let start = pose(2.5, 3.0, 0.0);
         assert!(gd.rollout(&start, 0.15, 0.0).walker_m < 0.53, "the creep would be caught up");
         let (v, omega) = gd.filter(&start, 0.15, 0.0);
@@ -214,11 +203,11 @@ mod tests {
 
     #[test]
     fn no_escape_runs_into_a_wall() {
-        let (g, c) = floor();
+        let f = floor();
         // Backed against the west wall (clearance 0.45 m), a walker coming straight at it along
         // y = 3: whatever the guard picks keeps off the wall.
         let w = [(P2::new(1.8, 3.0), V2::new(-0.4, 0.0))];
-        let gd = guard(&w, &g, &c);
+        let gd = guard(&w, &f);
         let start = pose(0.55, 3.0, 180.0);
         let (v, omega) = gd.filter(&start, 0.0, 0.0);
         assert!(gd.rollout(&start, v, omega).static_ok, "({v}, {omega})");

@@ -94,9 +94,9 @@ impl PoseFilter {
         Self { cov, gate_sigmas, scale_error: 0.0, drift_radpm: 0.0, last_odometry: None }
     }
 
-    /// The 3 × 3 pose block of the covariance (x, y, θ).
-    pub fn pose_cov(&self) -> nalgebra::Matrix3<f64> {
-        self.cov.fixed_view::<3, 3>(0, 0).into_owned()
+    /// The 1 σ position uncertainty, metres: √(P_xx + P_yy).
+    pub fn position_sd(&self) -> f64 {
+        (self.cov[(0, 0)] + self.cov[(1, 1)]).max(0.0).sqrt()
     }
 
     /// Account for the motion odometry reports since the last call (`odometry` in the odometry
@@ -298,7 +298,7 @@ mod tests {
         assert!(c.delta.translation.vector.norm() < 1e-6 && c.delta.rotation.angle().abs() < 1e-6);
         let echoes = rs.iter().filter(|r| matches!(r.echo, Echo::Range(_))).count();
         assert_eq!(c.inliers, echoes - 2);
-        assert!(f.pose_cov().trace() < 0.0201, "information only shrinks P");
+        assert!(f.cov.fixed_view::<3, 3>(0, 0).trace() < 0.0201, "information only shrinks P");
     }
 
     #[test]
