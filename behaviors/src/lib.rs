@@ -14,6 +14,7 @@ pub mod fusion;
 pub mod leaf;
 pub mod leaves;
 pub mod nav;
+pub mod placement;
 pub mod shared;
 pub mod status;
 

@@ -119,6 +119,9 @@ pub struct Profile {
     pub v_obs_mps: f64,
     pub odometry: Odometry,
     pub landmark: LandmarkGeometry,
+    /// Farthest distance at which the camera finds and measures a landmark, metres: what makes
+    /// two landmark sites "visible" to each other for placement.
+    pub landmark_range_m: f64,
 }
 
 /// How a field's value is stored and shown.
@@ -237,6 +240,7 @@ fields! {
     "landmark.strip_width_m" => landmark.strip_width: Number, "m", DISS, "white strip width";
     "landmark.secondary_radius_m" => landmark.secondary_radius: Number, "m", DISS, "white secondary disk radius";
     "landmark.secondary_offset_m" => landmark.secondary_offset: Number, "m", DISS, "secondary disk in front of the primary plane";
+    "landmark.detect_range_m" => landmark_range_m: Number, "m", "default: the vision suite's farthest distance (D ≤ 4 m, where the strip is still 2fR/D = 75 px tall at f = 600 px)", "landmark detection range (placement's visibility edges)";
 }
 
 impl Profile {
@@ -290,6 +294,7 @@ impl Profile {
             v_obs_mps: 0.5,
             odometry: Odometry { error_fraction: 0.15, random_share: 0.2 },
             landmark: LandmarkGeometry::default(),
+            landmark_range_m: 4.0,
         }
     }
 
@@ -323,6 +328,7 @@ impl Profile {
             ("sonar.max_range_m", self.sonar.max_range_m),
             ("camera.fx", self.camera.fx),
             ("camera.fy", self.camera.fy),
+            ("landmark.detect_range_m", self.landmark_range_m),
         ];
         for (p, v) in positive {
             if !(v > 0.0) {
