@@ -204,3 +204,20 @@ pub fn plan_ms(samples: usize) -> f64 {
     std::hint::black_box(sink);
     ms
 }
+
+/// Median milliseconds of a whole `--method approx` placement on the 300-corner rack warehouse
+/// ([`sparta_drivers::sim::bench_world::rack_world`]): candidate sites, the visibility graph
+/// (the O(n² m) construction) and the method. Returns (ms, sites, landmarks).
+pub fn place_approx_ms(samples: usize) -> (f64, usize, usize) {
+    use sparta_behaviors::placement::{Instance, Method, Sighting};
+    let world = sparta_drivers::sim::bench_world::rack_world();
+    let profile = sparta_drivers::Profile::sparta();
+    let sighting = Sighting { range: profile.landmark_range_m, max_aspect: 60f64.to_radians() };
+    let (mut sites, mut placed) = (0, 0);
+    let ms = median_ns(samples.max(3), 1, || {
+        let inst = Instance::new(&world, sighting);
+        sites = inst.sites.len();
+        placed = inst.place(Method::Approx).map_or(0, |l| l.len());
+    }) / 1e6;
+    (ms, sites, placed)
+}

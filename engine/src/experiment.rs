@@ -21,7 +21,7 @@ use sparta_drivers::geometry::{P2, Shape};
 use sparta_drivers::sim::Sim;
 use sparta_drivers::{Profile, World};
 
-use crate::plot::{Canvas, err};
+use crate::plot::{Canvas, KNOWN, MARGIN, X_LABELS, Y_LABELS, equal_aspect, err, outline, xy};
 use crate::runtime::Mission;
 use crate::sim_run::{self, RunOptions, RunReport};
 use crate::tree::Program;
@@ -442,12 +442,8 @@ fn color(strategy: Strategy) -> RGBColor {
     }
 }
 
-const KNOWN: RGBColor = RGBColor(150, 150, 150);
 const UNKNOWN: RGBColor = RGBColor(150, 75, 0);
 const MOVING: RGBColor = RGBColor(128, 0, 160);
-const MARGIN: u32 = 15;
-const X_LABELS: u32 = 40;
-const Y_LABELS: u32 = 55;
 const LEGEND_W: u32 = 300;
 
 /// How an entry of the legend panel is drawn.
@@ -458,31 +454,6 @@ enum Mark {
     Filled(RGBColor),
     Outline(RGBColor),
     Cross,
-}
-
-fn xy(p: P2) -> (f64, f64) {
-    (p.x, p.y)
-}
-
-/// Axis ranges that show `min..max` (plus `pad` metres) at one scale on both axes in a plotting
-/// area of `w` × `h` pixels.
-fn equal_aspect(
-    min: P2,
-    max: P2,
-    pad: f64,
-    (w, h): (u32, u32),
-) -> (std::ops::Range<f64>, std::ops::Range<f64>) {
-    let (sx, sy) = (max.x - min.x + 2.0 * pad, max.y - min.y + 2.0 * pad);
-    let scale = (sx / f64::from(w.max(1))).max(sy / f64::from(h.max(1)));
-    let (hx, hy) = (scale * f64::from(w) / 2.0, scale * f64::from(h) / 2.0);
-    let c = nalgebra::center(&min, &max);
-    (c.x - hx..c.x + hx, c.y - hy..c.y + hy)
-}
-
-fn outline(shape: &Shape) -> Vec<(f64, f64)> {
-    let mut pts: Vec<(f64, f64)> = shape.to_polygon(48).vertices.into_iter().map(xy).collect();
-    pts.extend(pts.first().copied());
-    pts
 }
 
 /// Whether the tree corrected its dead reckoning (by more than a centimetre) during `trial`.

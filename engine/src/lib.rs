@@ -10,6 +10,7 @@ pub mod dot;
 pub mod experiment;
 pub mod expr;
 mod internal;
+pub mod landmarks;
 pub mod map_eval;
 pub mod plot;
 pub mod profile_file;

@@ -136,6 +136,11 @@ enum Command {
         #[command(subcommand)]
         command: WorldCommand,
     },
+    /// Landmarks: where to put them on a floor plan (§5.8).
+    Landmarks {
+        #[command(subcommand)]
+        command: LandmarksCommand,
+    },
     /// Experiments: strategies compared over many seeded simulator runs.
     Experiment {
         #[command(subcommand)]
@@ -181,6 +186,40 @@ struct AnsArgs {
     /// Print one JSON object on stdout.
     #[arg(long)]
     json: bool,
+}
+
+#[derive(Subcommand)]
+enum LandmarksCommand {
+    /// Choose landmark sites for a world's points of interest: few landmarks (Rule 1), each in
+    /// sight of another (Rule 2), every point of interest in sight of one (Rule 3). Sites are the
+    /// points of interest and the known obstacles' convex corners; two sites see each other when
+    /// the line between them is clear and within the detection range.
+    Place {
+        /// The world file (a floor plan needs `bounds`, `robot`, `obstacles` and
+        /// `points_of_interest`).
+        world: PathBuf,
+        /// `seed`: the dissertation's steps (Steiner subgraph, recursive minimum vertex cuts);
+        /// `exact`: the fewest landmarks (Dreyfus–Wagner; up to 12 points of interest);
+        /// `approx`: polynomial, within (2 + 4 H_k) of the fewest, for large plans.
+        #[arg(long, default_value = "exact", value_parser = ["seed", "exact", "approx"])]
+        method: String,
+        /// Detection range, metres (default: the robot profile's `landmark.detect_range_m`).
+        #[arg(long)]
+        range: Option<f64>,
+        /// Largest aspect angle at which a landmark on a corner or face counts as seen, degrees
+        /// (the vision suite measures up to 60; 90: anywhere in front of its face).
+        #[arg(long, default_value_t = 60.0)]
+        max_aspect: f64,
+        /// Draw the plan, its sight lines and the landmarks into this PNG.
+        #[arg(long, value_name = "FILE.png")]
+        plot: Option<PathBuf>,
+        /// Write a copy of the world file with the placed landmarks added.
+        #[arg(long, value_name = "WORLD_OUT.yaml")]
+        write_landmarks: Option<PathBuf>,
+        /// Print one JSON object on stdout.
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 #[derive(Subcommand)]
@@ -259,6 +298,7 @@ fn main() -> ExitCode {
             let fusion = bench::fusion_us_per_scan(sparta_behaviors::fusion::Method::UtIr, samples.max(3));
             let wodf = bench::wodf_us(samples.max(3));
             let plan = bench::plan_ms(samples.max(3));
+            let place = bench::place_approx_ms(samples.clamp(3, 7));
             if json {
                 out!(
                     "{}",
@@ -270,6 +310,7 @@ fn main() -> ExitCode {
                     "fusion_us_per_scan": fusion,
                     "wodf_us": wodf,
                     "plan_ms": plan,
+                    "place_approx_ms": place.0,
                     "sim_bench_sim_time_s": sim.1,
                     "sim_bench_cycles": sim.2,
                     "sim_bench_contacts": sim.3,
@@ -296,6 +337,12 @@ fn main() -> ExitCode {
                 out!("wodf_us                 {:9.2}  (eq. 4.11, R_s = 1.5 m, 5 cm cells)", wodf);
                 out!("plan_ms                 {:9.2}  (navigate's cost map + A*, 30 × 30 m at 10 cm)", plan);
                 out!(
+                    "place_approx_ms         {:9.1}  (landmarks place --method approx, 300-corner rack warehouse: {} sites, {} landmarks)",
+                    place.0,
+                    place.1,
+                    place.2
+                );
+                out!(
                     "sim_realtime_factor     {:9.1}  (20 m drive, all 8 sonars + 8 IR every cycle: {:.1} s simulated, {} cycles, {} contacts)",
                     sim.0,
                     sim.1,
@@ -308,6 +355,17 @@ fn main() -> ExitCode {
         Command::Profile { command: ProfileCommand::Show { profile, json } } => profile_show(&profile, json),
         Command::World { command: WorldCommand::Check { world, json } } => world_check(&world, json),
         Command::Experiment { command: ExperimentCommand::Ans(args) } => experiment_ans(&args),
+        Command::Landmarks {
+            command: LandmarksCommand::Place { world, method, range, max_aspect, plot, write_landmarks, json },
+        } => landmarks_place(
+            &world,
+            &method,
+            range,
+            max_aspect,
+            plot.as_deref(),
+            write_landmarks.as_deref(),
+            json,
+        ),
     }
 }
 
@@ -824,6 +882,79 @@ fn sensing_levels(p: &sparta_drivers::Profile) -> Vec<LevelRow> {
             ir_mask: l.config.ir_mask,
         })
         .collect()
+}
+
+fn landmarks_place(
+    path: &std::path::Path,
+    method: &str,
+    range: Option<f64>,
+    max_aspect_deg: f64,
+    plot: Option<&std::path::Path>,
+    write_to: Option<&std::path::Path>,
+    json: bool,
+) -> ExitCode {
+    let loaded = match load_world(path) {
+        Ok(w) => w,
+        Err(code) => return code,
+    };
+    let range = range.unwrap_or(loaded.profile.landmark_range_m);
+    if !(range > 0.0 && range.is_finite()) {
+        err!("--range: the detection range must be a positive number of metres, not {range}");
+        return ExitCode::from(BAD_INPUT);
+    }
+    if !(max_aspect_deg > 0.0 && max_aspect_deg <= 90.0) {
+        err!("--max-aspect: an angle in (0, 90] degrees, not {max_aspect_deg}");
+        return ExitCode::from(BAD_INPUT);
+    }
+    let sighting = sparta_behaviors::placement::Sighting { range, max_aspect: max_aspect_deg.to_radians() };
+    let Some(method) = sparta_behaviors::placement::Method::parse(method) else {
+        err!("--method: one of seed, exact, approx");
+        return ExitCode::from(BAD_INPUT);
+    };
+    let world = &loaded.world;
+    let placed = match sparta_engine::landmarks::place(world, method, sighting) {
+        Ok(p) => p,
+        Err(e) => {
+            err!("{}: {e}", path.display());
+            if json {
+                out!("{}", serde_json::json!({"method": method.name(), "error": e}));
+            }
+            return ExitCode::from(1);
+        }
+    };
+    if let Some(out) = write_to {
+        let text = match placed.with_landmarks(world, &loaded.source.text) {
+            Ok(t) => t,
+            Err(e) => {
+                err!("{}: {e}", path.display());
+                return ExitCode::from(BAD_INPUT);
+            }
+        };
+        // What is written must load again.
+        if let Err(ds) = world_file::world_from_str(out, &text) {
+            err!("the world with the landmarks added does not load (a bug: please report it):");
+            report(&ds);
+            return ExitCode::from(1);
+        }
+        if let Err(e) = std::fs::write(out, text) {
+            err!("cannot write {}: {e}", out.display());
+            return ExitCode::from(1);
+        }
+        err!("wrote {} with {} landmarks added", out.display(), placed.chosen.len());
+    }
+    if let Some(p) = plot {
+        if let Err(e) = placed.plot(world, p) {
+            err!("{e}");
+            return ExitCode::from(1);
+        }
+        err!("wrote {}", p.display());
+    }
+    if json {
+        out!("{}", placed.json(world));
+    } else {
+        out_raw!("{}", placed.text(world));
+    }
+    ExitCode::SUCCESS
 }
 
 fn world_check(path: &std::path::Path, json: bool) -> ExitCode {

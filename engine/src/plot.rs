@@ -116,6 +116,40 @@ pub fn chart_png(
     })
 }
 
+/// Grey of a known obstacle in map plots.
+pub(crate) const KNOWN: RGBColor = RGBColor(150, 150, 150);
+/// Map plots: margin, and room for the x and y axis labels, pixels.
+pub(crate) const MARGIN: u32 = 15;
+pub(crate) const X_LABELS: u32 = 40;
+pub(crate) const Y_LABELS: u32 = 55;
+
+/// A point as plotters' coordinate pair.
+pub(crate) fn xy(p: sparta_drivers::geometry::P2) -> (f64, f64) {
+    (p.x, p.y)
+}
+
+/// Axis ranges that show `min..max` (plus `pad` metres) at one scale on both axes in a plotting
+/// area of `w` × `h` pixels.
+pub(crate) fn equal_aspect(
+    min: sparta_drivers::geometry::P2,
+    max: sparta_drivers::geometry::P2,
+    pad: f64,
+    (w, h): (u32, u32),
+) -> (std::ops::Range<f64>, std::ops::Range<f64>) {
+    let (sx, sy) = (max.x - min.x + 2.0 * pad, max.y - min.y + 2.0 * pad);
+    let scale = (sx / f64::from(w.max(1))).max(sy / f64::from(h.max(1)));
+    let (hx, hy) = (scale * f64::from(w) / 2.0, scale * f64::from(h) / 2.0);
+    let c = nalgebra::center(&min, &max);
+    (c.x - hx..c.x + hx, c.y - hy..c.y + hy)
+}
+
+/// A shape's outline, closed, circles as 48-gons.
+pub(crate) fn outline(shape: &sparta_drivers::geometry::Shape) -> Vec<(f64, f64)> {
+    let mut pts: Vec<(f64, f64)> = shape.to_polygon(48).vertices.into_iter().map(xy).collect();
+    pts.extend(pts.first().copied());
+    pts
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

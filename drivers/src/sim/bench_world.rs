@@ -50,3 +50,45 @@ pub fn ring_world() -> World {
         mission: None,
     }
 }
+
+/// The landmark-placement benchmark's floor plan: a 60 × 32 m warehouse with 75 racks (1 × 4 m,
+/// 15 columns × 5 rows, 2 m aisles: 300 corners) and 12 points of interest in its aisles.
+pub fn rack_world() -> World {
+    let rack = |x: f64, y: f64| {
+        Shape::Polygon(Polygon {
+            vertices: vec![
+                P2::new(x, y),
+                P2::new(x + 1.0, y),
+                P2::new(x + 1.0, y + 4.0),
+                P2::new(x, y + 4.0),
+            ],
+        })
+    };
+    let racks = (0..15).flat_map(|i| (0..5).map(move |j| rack(3.0 + 3.6 * i as f64, 2.0 + 6.0 * j as f64)));
+    let points_of_interest = (0..12)
+        .map(|k| crate::world::PointOfInterest {
+            id: format!("poi{k}"),
+            // Aisle k mod 14 (between rack columns), in rack row k mod 5, or in the cross aisles.
+            position: P2::new(
+                5.3 + 3.6 * ((k * 5) % 14) as f64,
+                4.0 + 6.0 * ((k * 3) % 5) as f64 - 3.0 * (k % 2) as f64,
+            ),
+        })
+        .collect();
+    World {
+        name: "bench_racks".into(),
+        min: P2::new(0.0, 0.0),
+        max: P2::new(60.0, 32.0),
+        obstacles: racks.collect(),
+        unknown_obstacles: vec![],
+        moving_obstacles: vec![],
+        landmarks: vec![],
+        points_of_interest,
+        robot: RobotPlacement {
+            profile: "sparta".into(),
+            start: Isometry2::new(Vector2::new(1.0, 1.0), 0.0),
+            odometry_error: None,
+        },
+        mission: None,
+    }
+}
