@@ -238,8 +238,13 @@ fn plans_that_cannot_be_served_say_why_and_bad_flags_are_bad_input() {
     let o = sparta(&["landmarks", "place", many.to_str().unwrap(), "--method", "exact"]);
     assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains("use --method approx"));
-    let o = sparta(&["landmarks", "place", many.to_str().unwrap(), "--method", "approx"]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // approx takes them; seed too (its Steiner subgraph by KMB past twelve).
+    for method in ["approx", "seed"] {
+        let o = sparta(&["landmarks", "place", many.to_str().unwrap(), "--method", method, "--json"]);
+        assert!(o.status.success(), "{method}: {}", String::from_utf8_lossy(&o.stderr));
+        let world = load_world(&many).unwrap().world;
+        check(&world, &serde_json::from_slice(&o.stdout).unwrap(), method);
+    }
 
     let w = Path::new(env!("CARGO_MANIFEST_DIR")).join("../worlds/workspace_1.yaml");
     let w = w.to_str().unwrap();

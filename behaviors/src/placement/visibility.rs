@@ -5,11 +5,12 @@
 //! disk seen edge-on or from behind cannot be measured). A landmark at a point of interest stands
 //! free and may face either way.
 //!
-//! Construction: the direct check of every pair of sites against every obstacle edge, with a
-//! bounding-box test per obstacle first — O(n² m) for n sites and m obstacle edges. On a 300-site
-//! floor plan with 300 edges that is 13.5 M segment tests, a few tens of milliseconds (`sparta
-//! bench`, `place_approx_ms`); it stops being fine at a few thousand sites, where a rotational
-//! sweep (O(n² log n)) would replace it.
+//! Construction: the direct check of every pair of sites — distance first, then the facing test,
+//! then the segment against every obstacle (a bounding-box test, then its edges) — O(n² + p m) for
+//! n sites, p pairs within range and m obstacle edges. On `sparta bench`'s 300-corner rack
+//! warehouse (1158 sites, 300 edges) sites, graph and the approx method together take about
+//! 12 ms (`place_approx_ms`). The n² pair loop is what stops being fine, somewhere past 10⁴ sites
+//! (10⁸ distance tests); a grid of buckets by range, or a rotational sweep, would replace it.
 
 use petgraph::graph::{NodeIndex, UnGraph};
 use sparta_drivers::geometry::{P2, Polygon, Shape, distance_to_segment, segments_intersect};
