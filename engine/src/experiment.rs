@@ -126,7 +126,7 @@ pub struct Sample {
 }
 
 impl Sample {
-    fn of(mission: &Mission, sim: &Sim) -> Self {
+    pub(crate) fn of(mission: &Mission, sim: &Sim) -> Self {
         let bb = mission.blackboard();
         let value = |name: &str| bb.layout().key(name).and_then(|k| bb.get(k));
         let position = |pose: Isometry2<f64>| P2::from(pose.translation.vector);
@@ -150,6 +150,14 @@ pub struct Trial {
     pub report: RunReport,
     /// Every cycle, when the plan recorded this run; empty otherwise.
     pub trace: Vec<Sample>,
+    /// What the plots' legends call the run (default: the strategy and the outcome).
+    pub label: Option<String>,
+}
+
+impl Trial {
+    fn label(&self) -> String {
+        self.label.clone().unwrap_or_else(|| format!("{}: {}", self.strategy.name(), self.report.outcome))
+    }
 }
 
 /// Check that `program` takes every strategy's overrides and then `overrides` (`--set`), so a
@@ -229,7 +237,7 @@ fn run_trial(
             trace.push(Sample::of(m, sim));
         }
     })?;
-    Ok(Trial { strategy, seed, report, trace })
+    Ok(Trial { strategy, seed, report, trace, label: None })
 }
 
 /// A run that did not succeed.
@@ -505,14 +513,12 @@ fn plot_trajectories(path: &Path, world: &World, profile: &Profile, traced: &[&T
                 chart.draw_series([Circle::new(xy(end.true_position), 5, c.filled())]).map_err(err)?;
             }
         }
-        let mut entries: Vec<(String, Mark)> = traced
-            .iter()
-            .map(|t| (format!("{}: {}", t.strategy.name(), t.report.outcome), Mark::Line(color(t.strategy))))
-            .collect();
+        let mut entries: Vec<(String, Mark)> =
+            traced.iter().map(|t| (t.label(), Mark::Line(color(t.strategy)))).collect();
         if let Some(ans) = traced.iter().find(|t| t.strategy == Strategy::Ans) {
-            entries.push(("ans, dead-reckoned".to_owned(), Mark::Dashed(color(Strategy::Ans))));
+            entries.push(("dead-reckoned (odometry)".to_owned(), Mark::Dashed(color(Strategy::Ans))));
             if corrected(ans) {
-                entries.push(("ans, localized estimate".to_owned(), Mark::Thin(BLACK)));
+                entries.push(("localized estimate".to_owned(), Mark::Thin(BLACK)));
             }
         }
         entries.push(("known obstacle".to_owned(), Mark::Filled(KNOWN)));
@@ -658,10 +664,8 @@ fn plot_speed_wodf(path: &Path, profile: &Profile, traced: &[&Trial]) -> Result<
         l.points = steps(&l.points);
     }
     let seed = traced.first().map_or(String::new(), |t| format!(" (seed {})", t.seed));
-    let entries: Vec<(String, Mark)> = traced
-        .iter()
-        .map(|t| (format!("{}: {}", t.strategy.name(), t.report.outcome), Mark::Line(color(t.strategy))))
-        .collect();
+    let entries: Vec<(String, Mark)> =
+        traced.iter().map(|t| (t.label(), Mark::Line(color(t.strategy)))).collect();
     crate::plot::png(path, (1100 + LEGEND_W, 900), |root| {
         let root =
             root.titled(&format!("speed and WODF against time{seed}"), ("sans-serif", 22)).map_err(err)?;
@@ -676,7 +680,7 @@ fn plot_speed_wodf(path: &Path, profile: &Profile, traced: &[&Trial]) -> Result<
             false,
         )?;
         time_panel(&panels[1], "WODF (eq. 4.11)", t_max, span(&wodf, 0.05), &wodf, false)?;
-        time_panel(&panels[2], "ans sensing level", t_max, -0.2..2.4, &level, true)?;
+        time_panel(&panels[2], "sensing level", t_max, -0.2..2.4, &level, true)?;
         draw_legend(&legend, &entries)
     })
 }

@@ -65,6 +65,14 @@ enum Command {
         /// Pace the run to the wall clock.
         #[arg(long)]
         realtime: bool,
+        /// Write an MCAP mission log (Foxglove schemas; open it in the Foxglove app, or plot it
+        /// with `sparta report`). Needs --world.
+        #[arg(long, value_name = "run.mcap")]
+        log: Option<PathBuf>,
+        /// Serve the run live to the Foxglove app (ws://127.0.0.1:8765), paced to the wall
+        /// clock. Needs a build with `--features live` and --world.
+        #[arg(long)]
+        live: bool,
         /// Print the trace of every tick on stderr.
         #[arg(long)]
         trace: bool,
@@ -135,6 +143,15 @@ enum Command {
     World {
         #[command(subcommand)]
         command: WorldCommand,
+    },
+    /// Plot a mission log (`sparta run … --log run.mcap`): trajectory over the map, speed, WODF
+    /// and sensing level against time (fig. 4.3), and the tree's status timeline, as PNGs.
+    Report {
+        /// The MCAP log.
+        log: PathBuf,
+        /// Directory for the PNGs (created if needed).
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
     },
     /// Landmarks: where to put them on a floor plan (§5.8).
     Landmarks {
@@ -262,10 +279,14 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Command::Check { trees, json } => check(&trees, json),
-        Command::Run { tree, world: Some(world), seed, max_time, realtime, trace, json, .. } => {
-            run_world(&tree, &world, seed, max_time, realtime, trace, json)
+        Command::Run {
+            tree, world: Some(world), seed, max_time, realtime, log, live, trace, json, ..
+        } => run_world(&tree, &world, seed, max_time, realtime || live, log.as_deref(), live, trace, json),
+        Command::Run { log: Some(_), world: None, .. } | Command::Run { live: true, world: None, .. } => {
+            err!("error: --log and --live record a simulated run: give --world");
+            ExitCode::from(BAD_INPUT)
         }
-        Command::Run { tree, world: None, seed, dt, max_time, realtime, trace, json } => {
+        Command::Run { tree, world: None, seed, dt, max_time, realtime, trace, json, .. } => {
             run(&tree, seed, dt, max_time, realtime, trace, json)
         }
         Command::Test { files, json } => test(&files, json),
@@ -355,6 +376,7 @@ fn main() -> ExitCode {
         Command::Profile { command: ProfileCommand::Show { profile, json } } => profile_show(&profile, json),
         Command::World { command: WorldCommand::Check { world, json } } => world_check(&world, json),
         Command::Experiment { command: ExperimentCommand::Ans(args) } => experiment_ans(&args),
+        Command::Report { log, out } => report_log(&log, &out),
         Command::Landmarks {
             command: LandmarksCommand::Place { world, method, range, max_aspect, plot, write_landmarks, json },
         } => landmarks_place(
@@ -568,6 +590,8 @@ fn run_world(
     seed: u64,
     max_time: f64,
     realtime: bool,
+    log_to: Option<&std::path::Path>,
+    live: bool,
     trace: bool,
     json: bool,
 ) -> ExitCode {
@@ -589,13 +613,35 @@ fn run_world(
     };
     let shown = program.clone();
     let mut printer = TickPrinter::default();
+    let mut log = if log_to.is_some() || live {
+        match sparta_engine::mcap_log::MissionLog::open(log_to, live, &loaded.source.text) {
+            Ok(l) => Some(l),
+            Err(e) => {
+                err!("error: {e}");
+                return ExitCode::from(BAD_INPUT);
+            }
+        }
+    } else {
+        None
+    };
     // Whether the tree drives to the mission's docking pose (it reads `goal_pose`): only then is
     // the final pose against it worth a line of the summary (the JSON always has it).
     let mut docks = false;
-    let result = sparta_engine::sim_run::run(program, loaded.world, loaded.profile, &opts, |m, _| {
+    let result = sparta_engine::sim_run::run(program, loaded.world, loaded.profile, &opts, |m, sim| {
         docks = m.blackboard().layout().key("goal_pose").is_some();
+        if let Some(l) = log.as_mut() {
+            l.record(m, sim);
+        }
         printer.print(&shown, m.trace(), trace)
     });
+    if let Some(l) = log {
+        let end = result.as_ref().map_or(0.0, |r| r.sim_time_s);
+        match (l.finish(end, result.as_ref().ok()), log_to) {
+            (Ok(()), Some(p)) => err!("wrote {}", p.display()),
+            (Ok(()), None) => {}
+            (Err(e), _) => err!("error: {e}"),
+        }
+    }
     let r = match result {
         Ok(r) => r,
         Err(e) => {
@@ -882,6 +928,35 @@ fn sensing_levels(p: &sparta_drivers::Profile) -> Vec<LevelRow> {
             ir_mask: l.config.ir_mask,
         })
         .collect()
+}
+
+fn report_log(log: &std::path::Path, out: &std::path::Path) -> ExitCode {
+    let run = match sparta_engine::report::read(log) {
+        Ok(r) => r,
+        Err(e) => {
+            err!("{e}");
+            return ExitCode::from(BAD_INPUT);
+        }
+    };
+    if !run.complete {
+        err!(
+            "{}: the log ends without its summary (the run was cut short): plotting the {} cycles it kept",
+            log.display(),
+            run.cycles.len()
+        );
+    }
+    match sparta_engine::report::write(&run, out) {
+        Ok(files) => {
+            for f in files {
+                err!("wrote {}", f.display());
+            }
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            err!("{}: {e}", log.display());
+            ExitCode::from(1)
+        }
+    }
 }
 
 fn landmarks_place(

@@ -39,7 +39,7 @@ impl RunOptions {
 }
 
 /// The run summary (FORMATS.md `sparta run --json`).
-#[derive(Debug, Clone, serde::Serialize)]
+#[derive(Debug, Clone, Default, serde::Serialize)]
 pub struct RunReport {
     pub outcome: &'static str,
     pub sim_time_s: f64,
