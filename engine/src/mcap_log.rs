@@ -260,7 +260,7 @@ impl MissionLog {
         }
         #[cfg(feature = "live")]
         if let Some(s) = self.server.take() {
-            s.stop();
+            s.stop().wait_blocking();
         }
         match self.writer.take() {
             Some(w) => w.close().map(|_| ()).map_err(|e| format!("cannot finish the log: {e}")),
