@@ -442,3 +442,54 @@ fn grid(map: &sparta_behaviors::fusion::Grid, stamp: Option<Timestamp>) -> Grid 
         data: data.into(),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{UnitQuaternion, Vector3 as V3};
+
+    fn rotate(q: &Quaternion, v: V3<f64>) -> V3<f64> {
+        UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(q.w, q.x, q.y, q.z)) * v
+    }
+
+    #[test]
+    fn times_are_simulated_seconds_as_epoch_nanoseconds() {
+        assert_eq!(nanos(1.5), 1_500_000_000);
+        let t = timestamp(61.25);
+        assert_eq!((t.sec(), t.nsec()), (61, 250_000_000));
+        assert_eq!(nanos(-1.0), 0);
+    }
+
+    #[test]
+    fn a_heading_is_a_rotation_about_z() {
+        let q = quaternion(std::f64::consts::FRAC_PI_2);
+        assert!((q.z - std::f64::consts::FRAC_1_SQRT_2).abs() < 1e-12 && (q.w - q.z).abs() < 1e-12);
+        let x = rotate(&q, V3::x());
+        assert!((x - V3::y()).norm() < 1e-12);
+    }
+
+    #[test]
+    fn a_landmark_disk_faces_along_its_normal() {
+        // The cylinder's axis (z) is turned onto the horizontal normal: east, then north.
+        for (yaw, want) in
+            [(0.0, V3::x()), (std::f64::consts::FRAC_PI_2, V3::y()), (std::f64::consts::PI, -V3::x())]
+        {
+            let axis = rotate(&yaw_pitch(yaw, std::f64::consts::FRAC_PI_2), V3::z());
+            assert!((axis - want).norm() < 1e-12, "yaw {yaw}: {axis}");
+        }
+    }
+
+    #[test]
+    fn the_map_is_a_row_major_grid_of_percent_from_its_lower_left_corner() {
+        let mut map = sparta_behaviors::fusion::Grid::new(P2::new(-1.0, 2.0), 0.5, 3, 2, 0.5);
+        map.set(2, 1, 1.0);
+        map.set(0, 0, 0.0);
+        map.set(1, 0, 0.333);
+        let g = grid(&map, None);
+        assert_eq!((g.column_count, g.row_stride, g.cell_stride), (3, 3, 1));
+        assert_eq!(g.data.as_ref(), &[0, 33, 50, 50, 50, 100]);
+        let p = g.pose.unwrap().position.unwrap();
+        assert_eq!((p.x, p.y), (-1.0, 2.0));
+        assert_eq!(g.fields[0].r#type, packed_element_field::NumericType::Uint8 as i32);
+    }
+}
