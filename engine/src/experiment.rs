@@ -21,7 +21,7 @@ use sparta_drivers::geometry::{P2, Shape};
 use sparta_drivers::sim::Sim;
 use sparta_drivers::{Profile, World};
 
-use crate::plot::{Canvas, KNOWN, MARGIN, X_LABELS, Y_LABELS, equal_aspect, err, outline, xy};
+use crate::plot::{Canvas, KNOWN, MapChart, X_LABELS, Y_LABELS, draw_plan, err, map_chart, outline, xy};
 use crate::runtime::Mission;
 use crate::sim_run::{self, RunOptions, RunReport};
 use crate::tree::Program;
@@ -126,7 +126,7 @@ pub struct Sample {
 }
 
 impl Sample {
-    pub(crate) fn of(mission: &Mission, sim: &Sim) -> Self {
+    fn of(mission: &Mission, sim: &Sim) -> Self {
         let bb = mission.blackboard();
         let value = |name: &str| bb.layout().key(name).and_then(|k| bb.get(k));
         let position = |pose: Isometry2<f64>| P2::from(pose.translation.vector);
@@ -478,24 +478,7 @@ fn plot_trajectories(path: &Path, world: &World, profile: &Profile, traced: &[&T
         let seed = traced.first().map_or(String::new(), |t| format!(", seed {}", t.seed));
         let map =
             map.titled(&format!("trajectories — {}{seed}", world.name), ("sans-serif", 22)).map_err(err)?;
-        let (w, h) = map.dim_in_pixel();
-        let area = (w.saturating_sub(2 * MARGIN + Y_LABELS), h.saturating_sub(2 * MARGIN + X_LABELS));
-        let (xr, yr) = equal_aspect(world.min, world.max, 0.2, area);
-        let mut chart = ChartBuilder::on(&map)
-            .margin(MARGIN)
-            .x_label_area_size(X_LABELS)
-            .y_label_area_size(Y_LABELS)
-            .build_cartesian_2d(xr, yr)
-            .map_err(err)?;
-        chart
-            .configure_mesh()
-            .x_desc("x (m)")
-            .y_desc("y (m)")
-            .axis_desc_style(("sans-serif", 16))
-            .label_style(("sans-serif", 14))
-            .light_line_style(RGBColor(240, 240, 240))
-            .draw()
-            .map_err(err)?;
+        let mut chart = map_chart(&map, world, 0.2)?;
         draw_world(&mut chart, world, profile)?;
         for t in traced {
             let c = color(t.strategy);
@@ -535,20 +518,9 @@ fn plot_trajectories(path: &Path, world: &World, profile: &Profile, traced: &[&T
     })
 }
 
-type MapChart<'a, 'b> = ChartContext<
-    'a,
-    BitMapBackend<'b>,
-    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
->;
-
 /// Bounds, obstacles, moving obstacles' paths, landmarks, the start and the docking pose.
 fn draw_world(chart: &mut MapChart<'_, '_>, world: &World, profile: &Profile) -> Result<(), String> {
-    let (lo, hi) = (world.min, world.max);
-    let walls = [(lo.x, lo.y), (hi.x, lo.y), (hi.x, hi.y), (lo.x, hi.y), (lo.x, lo.y)];
-    chart.draw_series([PathElement::new(walls, BLACK.stroke_width(3))]).map_err(err)?;
-    chart
-        .draw_series(world.obstacles.iter().map(|s| Polygon::new(outline(s), KNOWN.filled())))
-        .map_err(err)?;
+    draw_plan(chart, world)?;
     chart
         .draw_series(
             world.unknown_obstacles.iter().map(|s| PathElement::new(outline(s), UNKNOWN.stroke_width(3))),

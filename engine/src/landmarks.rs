@@ -13,7 +13,7 @@ use sparta_behaviors::placement::{
 use sparta_drivers::geometry::P2;
 use sparta_drivers::world::World;
 
-use crate::plot::{KNOWN, MARGIN, X_LABELS, Y_LABELS, equal_aspect, err, outline, xy};
+use crate::plot::{draw_plan, err, map_chart, xy};
 
 /// A placement for one world.
 pub struct Placed {
@@ -183,29 +183,8 @@ impl Placed {
             let title =
                 format!("landmarks — {} ({}, {} placed)", world.name, self.method.name(), self.chosen.len());
             let area = root.titled(&title, ("sans-serif", 22)).map_err(err)?;
-            let (aw, ah) = area.dim_in_pixel();
-            let inner = (aw.saturating_sub(2 * MARGIN + Y_LABELS), ah.saturating_sub(2 * MARGIN + X_LABELS));
-            let (xr, yr) = equal_aspect(world.min, world.max, 0.3, inner);
-            let mut chart = ChartBuilder::on(&area)
-                .margin(MARGIN)
-                .x_label_area_size(X_LABELS)
-                .y_label_area_size(Y_LABELS)
-                .build_cartesian_2d(xr, yr)
-                .map_err(err)?;
-            chart
-                .configure_mesh()
-                .x_desc("x (m)")
-                .y_desc("y (m)")
-                .label_style(("sans-serif", 14))
-                .light_line_style(RGBColor(245, 245, 245))
-                .draw()
-                .map_err(err)?;
-            let (lo, hi) = (world.min, world.max);
-            let walls = [(lo.x, lo.y), (hi.x, lo.y), (hi.x, hi.y), (lo.x, hi.y), (lo.x, lo.y)];
-            chart.draw_series([PathElement::new(walls, BLACK.stroke_width(3))]).map_err(err)?;
-            chart
-                .draw_series(world.obstacles.iter().map(|s| Polygon::new(outline(s), KNOWN.filled())))
-                .map_err(err)?;
+            let mut chart = map_chart(&area, world, 0.3)?;
+            draw_plan(&mut chart, world)?;
             let sites = &self.instance.sites;
             let light = RGBColor(200, 215, 235).stroke_width(1);
             let sight =

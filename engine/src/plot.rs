@@ -119,7 +119,7 @@ pub fn chart_png(
 /// Grey of a known obstacle in map plots.
 pub(crate) const KNOWN: RGBColor = RGBColor(150, 150, 150);
 /// Map plots: margin, and room for the x and y axis labels, pixels.
-pub(crate) const MARGIN: u32 = 15;
+const MARGIN: u32 = 15;
 pub(crate) const X_LABELS: u32 = 40;
 pub(crate) const Y_LABELS: u32 = 55;
 
@@ -130,7 +130,7 @@ pub(crate) fn xy(p: sparta_drivers::geometry::P2) -> (f64, f64) {
 
 /// Axis ranges that show `min..max` (plus `pad` metres) at one scale on both axes in a plotting
 /// area of `w` × `h` pixels.
-pub(crate) fn equal_aspect(
+fn equal_aspect(
     min: sparta_drivers::geometry::P2,
     max: sparta_drivers::geometry::P2,
     pad: f64,
@@ -148,6 +148,55 @@ pub(crate) fn outline(shape: &sparta_drivers::geometry::Shape) -> Vec<(f64, f64)
     let mut pts: Vec<(f64, f64)> = shape.to_polygon(48).vertices.into_iter().map(xy).collect();
     pts.extend(pts.first().copied());
     pts
+}
+
+/// A map plot's chart: world metres at one scale on both axes.
+pub(crate) type MapChart<'a, 'b> = ChartContext<
+    'a,
+    BitMapBackend<'b>,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+/// A map chart on `area` showing `world`'s bounds with `pad` metres around them, its mesh and
+/// axis labels drawn.
+pub(crate) fn map_chart<'a, 'b>(
+    area: &'a Canvas<'b>,
+    world: &sparta_drivers::world::World,
+    pad: f64,
+) -> Result<MapChart<'a, 'b>, String> {
+    let (w, h) = area.dim_in_pixel();
+    let inner = (w.saturating_sub(2 * MARGIN + Y_LABELS), h.saturating_sub(2 * MARGIN + X_LABELS));
+    let (xr, yr) = equal_aspect(world.min, world.max, pad, inner);
+    let mut chart = ChartBuilder::on(area)
+        .margin(MARGIN)
+        .x_label_area_size(X_LABELS)
+        .y_label_area_size(Y_LABELS)
+        .build_cartesian_2d(xr, yr)
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc("x (m)")
+        .y_desc("y (m)")
+        .axis_desc_style(("sans-serif", 16))
+        .label_style(("sans-serif", 14))
+        .light_line_style(RGBColor(240, 240, 240))
+        .draw()
+        .map_err(err)?;
+    Ok(chart)
+}
+
+/// The floor plan: the walls and the known obstacles (filled grey).
+pub(crate) fn draw_plan(
+    chart: &mut MapChart<'_, '_>,
+    world: &sparta_drivers::world::World,
+) -> Result<(), String> {
+    let (lo, hi) = (world.min, world.max);
+    let walls = [(lo.x, lo.y), (hi.x, lo.y), (hi.x, hi.y), (lo.x, hi.y), (lo.x, lo.y)];
+    chart.draw_series([PathElement::new(walls, BLACK.stroke_width(3))]).map_err(err)?;
+    chart
+        .draw_series(world.obstacles.iter().map(|s| Polygon::new(outline(s), KNOWN.filled())))
+        .map_err(err)?;
+    Ok(())
 }
 
 #[cfg(test)]
