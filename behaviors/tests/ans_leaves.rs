@@ -16,7 +16,6 @@ use sparta_drivers::geometry::{P2, Polygon, Shape, wrap_angle};
 use sparta_drivers::hal::OdometryReading;
 use sparta_drivers::mock::{Call, MockRobot};
 use sparta_drivers::sim::Sim;
-use sparta_drivers::world::RobotPlacement;
 use sparta_drivers::{DriveBase, Profile, Robot, World};
 
 use Status::{Failure, Success};
@@ -119,22 +118,9 @@ fn rect(x0: f64, y0: f64, x1: f64, y1: f64) -> Shape {
 /// An empty `w` × `h` room with the robot at (`x`, `y`) heading `heading`, its dead reckoning
 /// as exact as `odometry_error` says.
 fn room(w: f64, h: f64, (x, y, heading): (f64, f64, f64), odometry_error: f64) -> World {
-    World {
-        name: "ans_test_room".into(),
-        min: P2::new(0.0, 0.0),
-        max: P2::new(w, h),
-        obstacles: vec![],
-        unknown_obstacles: vec![],
-        moving_obstacles: vec![],
-        landmarks: vec![],
-        points_of_interest: vec![],
-        robot: RobotPlacement {
-            profile: "sparta".into(),
-            start: Isometry2::new(Vector2::new(x, y), heading),
-            odometry_error: Some(odometry_error),
-        },
-        mission: None,
-    }
+    let mut world = World::room("ans_test_room", w, h, Isometry2::new(Vector2::new(x, y), heading));
+    world.robot.odometry_error = Some(odometry_error);
+    world
 }
 
 /// An odometry reading at pose (x, y, heading), nothing driven yet.

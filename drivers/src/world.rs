@@ -156,6 +156,23 @@ pub struct Problem {
 }
 
 impl World {
+    /// An empty `w` × `h` room with its south-west corner at the origin, nothing in it, and the
+    /// robot (the built-in `sparta` profile) at `start`: the base for worlds built in code.
+    pub fn room(name: &str, w: f64, h: f64, start: Isometry2<f64>) -> World {
+        World {
+            name: name.into(),
+            min: P2::new(0.0, 0.0),
+            max: P2::new(w, h),
+            obstacles: vec![],
+            unknown_obstacles: vec![],
+            moving_obstacles: vec![],
+            landmarks: vec![],
+            points_of_interest: vec![],
+            robot: RobotPlacement { profile: "sparta".into(), start, odometry_error: None },
+            mission: None,
+        }
+    }
+
     /// The four walls as a polygon (the bounds rectangle).
     pub fn walls(&self) -> Polygon {
         Polygon {

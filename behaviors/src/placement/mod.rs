@@ -450,25 +450,10 @@ pub(crate) mod tests {
     use super::*;
     use nalgebra::Isometry2;
     use proptest::prelude::*;
-    use sparta_drivers::world::{PointOfInterest, RobotPlacement};
+    use sparta_drivers::world::PointOfInterest;
 
     pub(crate) fn empty_world(w: f64, h: f64) -> World {
-        World {
-            name: "t".into(),
-            min: P2::new(0.0, 0.0),
-            max: P2::new(w, h),
-            obstacles: vec![],
-            unknown_obstacles: vec![],
-            moving_obstacles: vec![],
-            landmarks: vec![],
-            points_of_interest: vec![],
-            robot: RobotPlacement {
-                profile: "sparta".into(),
-                start: Isometry2::identity(),
-                odometry_error: None,
-            },
-            mission: None,
-        }
+        World::room("t", w, h, Isometry2::identity())
     }
 
     fn layout(n: usize, edges: &[(usize, usize)], terminals: Vec<usize>) -> Layout {

@@ -8,7 +8,7 @@ use std::f64::consts::{FRAC_PI_2, TAU};
 use nalgebra::{Isometry2, Vector2};
 
 use crate::geometry::{Circle, P2, Polygon, Shape};
-use crate::world::{MovingObstacle, RobotPlacement, World};
+use crate::world::{MovingObstacle, World};
 
 /// The benchmark world.
 pub fn ring_world() -> World {
@@ -32,22 +32,12 @@ pub fn ring_world() -> World {
         waypoints: vec![P2::new(4.0, y), P2::new(20.0, y)],
         speed: 0.5,
     };
+    // Beside the ring, facing north: pillars within sonar range on one side.
+    let start = Isometry2::new(Vector2::new(17.0, 12.0), FRAC_PI_2);
     World {
-        name: "bench_ring".into(),
-        min: P2::new(0.0, 0.0),
-        max: P2::new(24.0, 24.0),
         obstacles: pillars.chain(boxes).collect(),
-        unknown_obstacles: vec![],
         moving_obstacles: vec![walker(4.5), walker(19.5)],
-        landmarks: vec![],
-        points_of_interest: vec![],
-        robot: RobotPlacement {
-            profile: "sparta".into(),
-            // Beside the ring, facing north: pillars within sonar range on one side.
-            start: Isometry2::new(Vector2::new(17.0, 12.0), FRAC_PI_2),
-            odometry_error: None,
-        },
-        mission: None,
+        ..World::room("bench_ring", 24.0, 24.0, start)
     }
 }
 
@@ -76,19 +66,8 @@ pub fn rack_world() -> World {
         })
         .collect();
     World {
-        name: "bench_racks".into(),
-        min: P2::new(0.0, 0.0),
-        max: P2::new(60.0, 32.0),
         obstacles: racks.collect(),
-        unknown_obstacles: vec![],
-        moving_obstacles: vec![],
-        landmarks: vec![],
         points_of_interest,
-        robot: RobotPlacement {
-            profile: "sparta".into(),
-            start: Isometry2::new(Vector2::new(1.0, 1.0), 0.0),
-            odometry_error: None,
-        },
-        mission: None,
+        ..World::room("bench_racks", 60.0, 32.0, Isometry2::new(Vector2::new(1.0, 1.0), 0.0))
     }
 }

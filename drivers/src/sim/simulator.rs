@@ -377,26 +377,11 @@ mod tests {
 
     use super::*;
     use crate::geometry::{Circle, Polygon, Shape};
-    use crate::world::{MovingObstacle, RobotPlacement};
+    use crate::world::MovingObstacle;
 
     /// An empty `w` × `h` room with the robot at (`x`, `y`) heading `heading` (radians).
     fn room(w: f64, h: f64, x: f64, y: f64, heading: f64) -> World {
-        World {
-            name: "test_room".into(),
-            min: P2::new(0.0, 0.0),
-            max: P2::new(w, h),
-            obstacles: vec![],
-            unknown_obstacles: vec![],
-            moving_obstacles: vec![],
-            landmarks: vec![],
-            points_of_interest: vec![],
-            robot: RobotPlacement {
-                profile: "sparta".into(),
-                start: Isometry2::new(Vector2::new(x, y), heading),
-                odometry_error: None,
-            },
-            mission: None,
-        }
+        World::room("test_room", w, h, Isometry2::new(Vector2::new(x, y), heading))
     }
 
     fn sim(world: World) -> Sim {
