@@ -305,17 +305,27 @@ fn point(p: P2, z: f64) -> Point3 {
     Point3 { x: p.x, y: p.y, z }
 }
 
-/// A shape's outline as a closed line, `z` high.
-fn outline(shape: &Shape, c: Option<Color>) -> LinePrimitive {
-    let pts = shape.to_polygon(24).vertices.into_iter().map(|p| point(p, 0.0)).collect();
+/// A line through `points` (world frame), `thickness` metres wide.
+fn line(
+    kind: line_primitive::Type,
+    points: Vec<Point3>,
+    thickness: f64,
+    color: Option<Color>,
+) -> LinePrimitive {
     LinePrimitive {
-        r#type: line_primitive::Type::LineLoop as i32,
+        r#type: kind as i32,
         pose: pose2(0.0, 0.0, 0.0, 0.0),
-        thickness: 0.04,
-        points: pts,
-        color: c,
+        thickness,
+        points,
+        color,
         ..LinePrimitive::default()
     }
+}
+
+/// A shape's outline as a closed line on the floor.
+fn outline(shape: &Shape, c: Option<Color>) -> LinePrimitive {
+    let pts = shape.to_polygon(24).vertices.into_iter().map(|p| point(p, 0.0)).collect();
+    line(line_primitive::Type::LineLoop, pts, 0.04, c)
 }
 
 fn entity(id: &str, stamp: Option<Timestamp>) -> SceneEntity {
@@ -392,26 +402,18 @@ fn sensors_scene(
                 point(r.origin + sparta_drivers::geometry::V2::new(a.cos(), a.sin()) * d, 0.3)
             }))
             .collect();
-        sonar.lines.push(LinePrimitive {
-            r#type: line_primitive::Type::LineLoop as i32,
-            pose: pose2(0.0, 0.0, 0.0, 0.0),
-            thickness: 0.02,
-            points: fan,
-            color: c,
-            ..LinePrimitive::default()
-        });
+        sonar.lines.push(line(line_primitive::Type::LineLoop, fan, 0.02, c));
     }
     let mut ir = entity("infrared", stamp);
     for r in &scan.ir {
         let end = r.origin + sparta_drivers::geometry::V2::new(r.heading.cos(), r.heading.sin()) * 0.5;
-        ir.lines.push(LinePrimitive {
-            r#type: line_primitive::Type::LineStrip as i32,
-            pose: pose2(0.0, 0.0, 0.0, 0.0),
-            thickness: 0.02,
-            points: vec![point(r.origin, 0.25), point(end, 0.25)],
-            color: if r.seen { color(0.84, 0.15, 0.16, 1.0) } else { color(0.85, 0.6, 0.6, 0.5) },
-            ..LinePrimitive::default()
-        });
+        let c = if r.seen { color(0.84, 0.15, 0.16, 1.0) } else { color(0.85, 0.6, 0.6, 0.5) };
+        ir.lines.push(line(
+            line_primitive::Type::LineStrip,
+            vec![point(r.origin, 0.25), point(end, 0.25)],
+            0.02,
+            c,
+        ));
     }
     // The robot's body, for a view without a URDF.
     let mut body = entity("robot_body", stamp);

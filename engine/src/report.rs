@@ -48,7 +48,6 @@ pub fn read(path: &Path) -> Result<LoggedRun, String> {
     let records = mcap::read::LinearReader::new_with_options(&bytes, options)
         .map_err(|e| format!("{}: not an MCAP file: {e}", path.display()))?;
     let mut channels: BTreeMap<u16, String> = BTreeMap::new();
-    let mut chunks: Vec<Vec<mcap::records::Record<'static>>> = vec![];
     for record in records {
         let record = match record {
             Ok(r) => r,
@@ -59,22 +58,33 @@ pub fn read(path: &Path) -> Result<LoggedRun, String> {
         match record {
             mcap::records::Record::Chunk { header, data } => {
                 match mcap::read::ChunkReader::new(header, &data) {
-                    Ok(inner) => chunks.push(inner.filter_map(Result::ok).map(|r| r.into_owned()).collect()),
+                    Ok(inner) => inner.filter_map(Result::ok).for_each(|r| run.take(&mut channels, r)),
                     Err(_) if !complete => break,
                     Err(e) => return Err(format!("{}: {e}", path.display())),
                 }
             }
-            other => chunks.push(vec![other.into_owned()]),
+            other => run.take(&mut channels, other),
         }
     }
-    for record in chunks.into_iter().flatten() {
+    if run.cycles.is_empty() {
+        return Err(format!(
+            "{}: no `/cycle` messages — not a sparta mission log, or cut before its first chunk",
+            path.display()
+        ));
+    }
+    Ok(run)
+}
+
+impl LoggedRun {
+    /// Take in one record of the log (`channels`: the topic of each channel seen so far).
+    fn take(&mut self, channels: &mut BTreeMap<u16, String>, record: mcap::records::Record<'_>) {
         match record {
             mcap::records::Record::Metadata(m) if m.name == "sparta.world" => {
-                run.world_text = m.metadata.get("text").cloned();
+                self.world_text = m.metadata.get("text").cloned();
             }
             mcap::records::Record::Metadata(m) if m.name == "sparta.outcome" => {
-                run.outcome = m.metadata.get("outcome").cloned();
-                run.seed = m
+                self.outcome = m.metadata.get("outcome").cloned();
+                self.seed = m
                     .metadata
                     .get("report")
                     .and_then(|r| serde_json::from_str::<serde_json::Value>(r).ok())
@@ -84,13 +94,12 @@ pub fn read(path: &Path) -> Result<LoggedRun, String> {
                 channels.insert(c.id, c.topic.clone());
             }
             mcap::records::Record::Message { header, data } => {
-                let topic = channels.get(&header.channel_id).map(String::as_str);
-                match topic {
+                match channels.get(&header.channel_id).map(String::as_str) {
                     Some("/cycle") => {
                         if let Some(s) =
                             serde_json::from_slice::<serde_json::Value>(&data).ok().and_then(|v| sample(&v))
                         {
-                            run.cycles.push(s);
+                            self.cycles.push(s);
                         }
                     }
                     Some("/tree") => {
@@ -103,7 +112,7 @@ pub fn read(path: &Path) -> Result<LoggedRun, String> {
                                 .map(|a| a.iter().filter_map(pair).collect())
                                 .unwrap_or_default();
                             let status = v["status"].as_str().unwrap_or("-").to_owned();
-                            run.ticks.push(TreeTick { t: v["t"].as_f64().unwrap_or(0.0), status, ticked });
+                            self.ticks.push(TreeTick { t: v["t"].as_f64().unwrap_or(0.0), status, ticked });
                         }
                     }
                     _ => {}
@@ -112,13 +121,6 @@ pub fn read(path: &Path) -> Result<LoggedRun, String> {
             _ => {}
         }
     }
-    if run.cycles.is_empty() {
-        return Err(format!(
-            "{}: no `/cycle` messages — not a sparta mission log, or cut before its first chunk",
-            path.display()
-        ));
-    }
-    Ok(run)
 }
 
 fn sample(v: &serde_json::Value) -> Option<Sample> {
