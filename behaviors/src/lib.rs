@@ -17,6 +17,7 @@ pub mod nav;
 pub mod placement;
 pub mod shared;
 pub mod status;
+pub mod vision;
 
 pub use blackboard::{Blackboard, BlackboardLayout, Key, Value, ValueType};
 pub use leaf::{

@@ -7,6 +7,7 @@
 pub mod bench;
 pub mod diag;
 pub mod dot;
+pub mod error_surface;
 pub mod experiment;
 pub mod expr;
 mod internal;
@@ -20,6 +21,8 @@ pub mod runtime;
 pub mod sim_run;
 pub mod testing;
 pub mod tree;
+pub mod vision_cli;
+pub mod vision_suite;
 pub mod world_file;
 pub mod yaml;
 

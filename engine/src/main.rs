@@ -158,6 +158,12 @@ enum Command {
         #[command(subcommand)]
         command: LandmarksCommand,
     },
+    /// Vision: find a landmark in an image and measure its pose (§5.4–5.6), the error analysis of
+    /// the exact projection model, and the synthetic accuracy suite.
+    Landmark {
+        #[command(subcommand)]
+        command: LandmarkCommand,
+    },
     /// Experiments: strategies compared over many seeded simulator runs.
     Experiment {
         #[command(subcommand)]
@@ -203,6 +209,16 @@ struct AnsArgs {
     /// Print one JSON object on stdout.
     #[arg(long)]
     json: bool,
+}
+
+#[derive(Subcommand)]
+enum LandmarkCommand {
+    /// Find the landmark in one image: the ellipse, its distance, signed aspect and bearing.
+    Locate(sparta_engine::vision_cli::LocateArgs),
+    /// The dissertation's error analysis from the exact projection model (figs. 5.11, 5.12).
+    ErrorSurface(sparta_engine::error_surface::ErrorSurfaceArgs),
+    /// Score `landmark locate` on synthetic images from the simulator's renderer, by occlusion.
+    Suite(sparta_engine::vision_suite::SuiteArgs),
 }
 
 #[derive(Subcommand)]
@@ -377,6 +393,11 @@ fn main() -> ExitCode {
         Command::World { command: WorldCommand::Check { world, json } } => world_check(&world, json),
         Command::Experiment { command: ExperimentCommand::Ans(args) } => experiment_ans(&args),
         Command::Report { log, out } => report_log(&log, &out),
+        Command::Landmark { command } => match command {
+            LandmarkCommand::Locate(args) => sparta_engine::vision_cli::locate(&args),
+            LandmarkCommand::ErrorSurface(args) => sparta_engine::error_surface::run(&args),
+            LandmarkCommand::Suite(args) => sparta_engine::vision_suite::run(&args),
+        },
         Command::Landmarks {
             command: LandmarksCommand::Place { world, method, range, max_aspect, plot, write_landmarks, json },
         } => landmarks_place(
