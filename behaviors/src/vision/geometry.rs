@@ -36,7 +36,8 @@ pub fn aspect_from_width(f: f64, d: f64, r: f64, w: f64) -> Option<f64> {
     if disc < 0.0 {
         return None;
     }
-    let root = if d >= std::f64::consts::SQRT_2 * r { (p - disc.sqrt()) / 2.0 } else { (p + disc.sqrt()) / 2.0 };
+    let root =
+        if d >= std::f64::consts::SQRT_2 * r { (p - disc.sqrt()) / 2.0 } else { (p + disc.sqrt()) / 2.0 };
     if root > 1.0 {
         // Wider than frontal (noise on a near-frontal view): frontal.
         return (root < 1.0 + 0.05).then_some(0.0);
@@ -70,11 +71,12 @@ pub fn centre_offset_normal_m(d: f64, r: f64, theta: f64) -> f64 {
 }
 
 /// The same offset along the disk's horizontal diameter: where the ray through the perceived
-/// centre meets the disk plane, measured from the true centre (eq. 5.32 as derived here — the
-/// printed form drops a factor D): u = D·C_n / (D cos θ − C_n sin θ).
+/// centre meets the disk plane, measured from the true centre towards the near side (eq. 5.32
+/// with the factor D the print drops): u = D·C_n / (D cos θ + C_n sin θ), which is exactly
+/// R² sin θ / D.
 pub fn centre_offset_in_plane_m(d: f64, r: f64, theta: f64) -> f64 {
     let cn = centre_offset_normal_m(d, r, theta);
-    d * cn / (d * theta.cos() - cn * theta.sin())
+    d * cn / (d * theta.cos() + cn * theta.sin())
 }
 
 /// Image offset of the secondary disk's centre from the strip, pixels, positive when it appears
@@ -165,13 +167,16 @@ mod tests {
 
     #[test]
     fn the_in_plane_offset_is_where_the_perceived_centre_ray_meets_the_disk() {
-        // Camera at the origin looking along +x; disk centre at (D, 0), horizontal diameter along
-        // (sin θ, cos θ). The ray through the perceived centre has slope c/f; intersect it.
+        // Camera at the origin looking along +x (y to the left); disk centre at (D, 0), normal
+        // (−cos θ, sin θ), so the near end of the horizontal diameter lies along
+        // (−sin θ, −cos θ), to the right in the image. The perceived centre is c to the right of
+        // the true one: its ray has slope −c/f. Intersect it with the diameter.
         let (d, t) = (1.5, 35f64.to_radians());
-        let slope = centre_offset_px(F, d, R, t) / F;
+        let slope = -centre_offset_px(F, d, R, t) / F;
         let u = centre_offset_in_plane_m(d, R, t);
-        let p = (d + u * t.sin(), u * t.cos());
+        let p = (d - u * t.sin(), -u * t.cos());
         assert!((p.1 / p.0 - slope).abs() < 1e-12, "{p:?} vs slope {slope}");
+        assert!((u - R * R * t.sin() / d).abs() < 1e-12);
     }
 
     #[test]
@@ -183,7 +188,10 @@ mod tests {
         }
         // 3 m, 25°: 800·0.12·sin 25° / (3 − 0.12·cos 25°) = 40.571 / 2.89124 = 14.03 px.
         let p = secondary_parallax_px(F, 3.0, 0.12, 25f64.to_radians());
-        assert!((p - 800.0 * 0.12 * 25f64.to_radians().sin() / (3.0 - 0.12 * 25f64.to_radians().cos())).abs() < 1e-12);
+        assert!(
+            (p - 800.0 * 0.12 * 25f64.to_radians().sin() / (3.0 - 0.12 * 25f64.to_radians().cos())).abs()
+                < 1e-12
+        );
         assert!((p - 14.03).abs() < 0.01, "{p}");
     }
 }

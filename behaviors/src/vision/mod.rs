@@ -14,7 +14,13 @@
 //! and [`camera`] the pinhole (eq. 5.1).
 
 pub mod camera;
+pub mod edges;
+pub mod fit;
 pub mod geometry;
+pub mod landmark;
+pub mod lssd;
+pub mod meht;
+pub mod track;
 
 /// An axis-aligned ellipse in image pixels: centre (`x0`, `y0`), `a` the horizontal and `b` the
 /// vertical semi-axis (FORMATS.md `ellipse`).
@@ -34,6 +40,9 @@ pub enum SignFrom {
     /// The strip's side of the ellipse's middle (the perceived-centre offset, eq. 5.30): used when
     /// the secondary disk is hidden; weak far away.
     CentreOffset,
+    /// Neither the strip nor the secondary disk shows (an occluder hides both): the sign is not
+    /// observable, and `aspect` holds |θ|.
+    Unknown,
 }
 
 /// A landmark found in an image, and its pose relative to the camera.
@@ -53,6 +62,9 @@ pub struct Detection {
     pub sign_from: SignFrom,
     /// Whether the secondary disk was found.
     pub secondary_seen: bool,
+    /// Whether the strip was found (when not, an occluder covers the disk's middle, and the pose
+    /// comes from the outline alone).
+    pub strip_seen: bool,
 }
 
 /// What [`locate`] searches for.
@@ -82,6 +94,95 @@ pub fn locate(
     geometry: &sparta_drivers::world::LandmarkGeometry,
     options: &LocateOptions,
 ) -> Option<Detection> {
-    let _ = (image, camera, geometry, options);
-    None
+    search(image, camera, geometry, options, false).0
 }
+
+/// What [`locate_traced`] saw on the way: for plots and for understanding a miss.
+#[derive(Debug, Clone)]
+pub struct Trace {
+    pub edges: Vec<edges::EdgePixel>,
+    pub accumulator: meht::Accumulator,
+    /// The Hough peaks tried, strongest first, with the refined ellipse (if the fit held) and
+    /// why it was not taken (if it was not).
+    pub candidates: Vec<(meht::Peak, Option<Ellipse>, Option<landmark::Rejection>)>,
+}
+
+/// [`locate`], keeping the edges, the Hough array and the candidates tried.
+pub fn locate_traced(
+    image: &image::GrayImage,
+    camera: &sparta_drivers::profile::CameraModel,
+    geometry: &sparta_drivers::world::LandmarkGeometry,
+    options: &LocateOptions,
+) -> (Option<Detection>, Trace) {
+    let (d, t) = search(image, camera, geometry, options, true);
+    (d, t.unwrap_or_else(|| unreachable!("traced on request")))
+}
+
+/// Edge pixels are at least this Sobel magnitude (the 3×3 sums; a step of Δ grey levels gives
+/// 4Δ, pixel noise of σ gives about 3.5σ).
+const EDGE_THRESHOLD: f32 = 120.0;
+/// Hough peaks tried, strongest first.
+const CANDIDATES: usize = 8;
+
+fn search(
+    image: &image::GrayImage,
+    camera: &sparta_drivers::profile::CameraModel,
+    geometry: &sparta_drivers::world::LandmarkGeometry,
+    options: &LocateOptions,
+    keep: bool,
+) -> (Option<Detection>, Option<Trace>) {
+    let g = edges::sobel(image);
+    let edge_pixels = edges::edge_pixels(&g, EDGE_THRESHOLD);
+    let index = edges::edge_index(&g, &edge_pixels);
+    let tangents = lssd::tangents(&g, &edge_pixels, &index);
+    let space = meht::HoughSpace::for_landmark(
+        image.width() as usize,
+        camera.cy,
+        camera.fx,
+        camera.fy,
+        geometry.primary_radius,
+        options.distance_range_m,
+        options.max_aspect,
+    );
+    let acc = meht::vote(&space, &edge_pixels, &tangents);
+    let peaks = meht::peaks(&acc, CANDIDATES, 8);
+    let mut tried = Vec::new();
+    let mut found = None;
+    for p in &peaks {
+        let refined = if options.refine {
+            fit::refine_tilt_tolerant(&edge_pixels, &p.ellipse, 4.0, options.max_tilt_px, 12).map(|(e, _)| e)
+        } else {
+            Some(p.ellipse)
+        };
+        let outcome = match refined {
+            Some(e) if arc_coverage(&edge_pixels, &e) >= MIN_ARC_SECTORS => {
+                landmark::measure(image, &e, camera, geometry, options.max_aspect)
+            }
+            Some(_) => Err(landmark::Rejection::Proportions),
+            None => Err(landmark::Rejection::NotDark),
+        };
+        tried.push((*p, refined, outcome.as_ref().err().copied()));
+        if let Ok(d) = outcome {
+            found = Some(d);
+            break;
+        }
+    }
+    let trace = keep.then_some(Trace { edges: edge_pixels, accumulator: acc, candidates: tried });
+    (found, trace)
+}
+
+/// Of 36 sectors of 10° round an ellipse, how many hold an inlier edge pixel (within 1.5 px,
+/// polarity right): a disk's outline is a curve, a box's edges touch an ellipse in four places.
+fn arc_coverage(edges: &[edges::EdgePixel], e: &Ellipse) -> usize {
+    let mut sectors = [false; 36];
+    for i in fit::inliers(edges, e, 1.5, 35f64.to_radians()) {
+        let p = &edges[i];
+        let t = ((p.y as f64 - e.y0) / e.b).atan2((p.x as f64 - e.x0) / e.a);
+        let k = (((t + std::f64::consts::PI) / std::f64::consts::TAU * 36.0) as usize).min(35);
+        sectors[k] = true;
+    }
+    sectors.iter().filter(|s| **s).count()
+}
+
+/// Sectors [`arc_coverage`] must find: a quarter of the outline (what a 75 % occlusion leaves).
+const MIN_ARC_SECTORS: usize = 9;
