@@ -9,6 +9,7 @@ pub mod odometry;
 pub mod scene;
 pub mod simulator;
 pub mod sonar;
+pub mod vision_scenes;
 
 pub use scene::{Scene, Surface};
 pub use simulator::{CycleUsage, Sim, SimStats};
