@@ -1,8 +1,12 @@
-//! Criterion benchmarks of the tick loop: the engine against raw bonsai-bt on the 1000-leaf
-//! reactive sequence that `sparta bench` measures (`cargo bench -p sparta-engine`).
+//! Criterion benchmarks of the workloads `sparta bench` measures (`cargo bench -p sparta-engine`):
+//! the tick loop, the engine against raw bonsai-bt on the 1000-leaf reactive sequence; and the
+//! vision, `locate` on a full frame (`meht_ms`) and the servo's circle tracker (`track_ms`).
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use sparta_engine::bench::{BENCH_LEAVES, bonsai_running_tick, bonsai_running_tree, engine_mission};
+use sparta_engine::bench::{
+    BENCH_LEAVES, bonsai_running_tick, bonsai_running_tree, engine_mission, meht_frame, track_workload,
+    vision_camera,
+};
 
 fn tick(c: &mut Criterion) {
     let mut group = c.benchmark_group("tick_1000_leaf_reactive_sequence");
@@ -16,5 +20,19 @@ fn tick(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, tick);
+fn vision(c: &mut Criterion) {
+    use sparta_behaviors::vision::track::{TrackOptions, track_circle};
+    use sparta_behaviors::vision::{LocateOptions, locate};
+    let mut group = c.benchmark_group("vision");
+    group.sample_size(20);
+    let (image, camera) = (meht_frame(), vision_camera());
+    let (geometry, options) = (sparta_drivers::world::LandmarkGeometry::default(), LocateOptions::default());
+    group.bench_function("meht_locate_640x480", |b| b.iter(|| locate(&image, &camera, &geometry, &options)));
+    let (image, start) = track_workload();
+    let options = TrackOptions::default();
+    group.bench_function("track_circle_window", |b| b.iter(|| track_circle(&image, &start, &options)));
+    group.finish();
+}
+
+criterion_group!(benches, tick, vision);
 criterion_main!(benches);

@@ -221,3 +221,119 @@ pub fn place_approx_ms(samples: usize) -> (f64, usize, usize) {
     }) / 1e6;
     (ms, sites, placed)
 }
+
+/// The vision benchmarks' camera: the SPARTA camera with f = 800 px and pixel noise σ = 4.
+pub fn vision_camera() -> sparta_drivers::profile::CameraModel {
+    sparta_drivers::profile::CameraModel {
+        fx: 800.0,
+        fy: 800.0,
+        noise_sd: 4.0,
+        ..sparta_drivers::Profile::sparta().camera
+    }
+}
+
+/// A noisy 640 × 480 frame grabbed by the simulator (seed 1, [`vision_camera`]) in a 10 × 8 m
+/// room, of the default landmark 0.1 m in front of a wall, from `distance_m` at aspect `aspect`
+/// (radians, SPEC §4 sign) with the camera looking at the disk centre.
+pub fn landmark_frame(distance_m: f64, aspect: f64) -> image::GrayImage {
+    use sparta_drivers::Camera;
+    use sparta_drivers::geometry::P2;
+    use sparta_drivers::world::{Landmark, LandmarkGeometry};
+    let landmark = Landmark {
+        id: "L".into(),
+        position: P2::new(9.9, 4.0),
+        normal: std::f64::consts::PI,
+        geometry: LandmarkGeometry::default(),
+    };
+    let a = landmark.normal + aspect;
+    let at = landmark.position + nalgebra::Vector2::new(a.cos(), a.sin()) * distance_m;
+    let start = nalgebra::Isometry2::new(at.coords, a + std::f64::consts::PI);
+    let mut world = sparta_drivers::World::room("bench_vision", 10.0, 8.0, start);
+    world.landmarks.push(landmark);
+    let mut profile = sparta_drivers::Profile::sparta();
+    profile.camera = vision_camera();
+    let mut sim = sparta_drivers::sim::Sim::new(world, profile, 1);
+    sim.grab().unwrap_or_else(|_| unreachable!("the simulated camera always grabs"))
+}
+
+/// The MEHT benchmark's frame: the landmark at 2.5 m, aspect 30°.
+pub fn meht_frame() -> image::GrayImage {
+    landmark_frame(2.5, 30f64.to_radians())
+}
+
+/// The tracking benchmark's frame and start: the landmark frontal at 1.5 m, the start 3 px right,
+/// 2 px up and 5 % larger than its projection (f·R/D = 133.3 px at the principal point).
+pub fn track_workload() -> (image::GrayImage, sparta_behaviors::vision::track::Circle) {
+    let c = vision_camera();
+    let r = c.fx * sparta_drivers::world::LandmarkGeometry::default().primary_radius / 1.5;
+    (
+        landmark_frame(1.5, 0.0),
+        sparta_behaviors::vision::track::Circle { x: c.cx + 3.0, y: c.cy - 2.0, r: 1.05 * r },
+    )
+}
+
+/// Run `f` on a one-thread rayon pool (the current thread if none can be made), so a benchmark
+/// is single-threaded whether or not the code under it uses rayon.
+fn single_threaded<T: Send>(f: impl FnOnce() -> T + Send) -> T {
+    match rayon::ThreadPoolBuilder::new().num_threads(1).build() {
+        Ok(pool) => pool.install(f),
+        Err(_) => f(),
+    }
+}
+
+/// Median milliseconds of one `vision::locate` (edges, LSSD, MEHT, verification, pose) on the
+/// full 640 × 480 [`meht_frame`], single-threaded, and whether it found the landmark.
+pub fn meht_ms(samples: usize) -> (f64, bool) {
+    use sparta_behaviors::vision::{LocateOptions, locate};
+    let (image, camera) = (meht_frame(), vision_camera());
+    let geometry = sparta_drivers::world::LandmarkGeometry::default();
+    let options = LocateOptions::default();
+    single_threaded(|| {
+        let mut found = false;
+        let ms = median_ns(samples.max(3), 1, || {
+            found = std::hint::black_box(locate(&image, &camera, &geometry, &options)).is_some();
+        }) / 1e6;
+        (ms, found)
+    })
+}
+
+/// Median milliseconds of one `vision::track::track_circle` on [`track_workload`] (its window
+/// about 350 × 350 pixels), single-threaded, and whether it found the circle.
+pub fn track_ms(samples: usize) -> (f64, bool) {
+    use sparta_behaviors::vision::track::{TrackOptions, track_circle};
+    let (image, start) = track_workload();
+    let options = TrackOptions::default();
+    single_threaded(|| {
+        let mut found = false;
+        let ms = median_ns(samples.max(3), 5, || {
+            found = std::hint::black_box(track_circle(&image, &start, &options)).is_some();
+        }) / 1e6;
+        (ms, found)
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_tracking_workload_is_tracked_to_its_true_circle() {
+        let (image, start) = track_workload();
+        let c = vision_camera();
+        let got = sparta_behaviors::vision::track::track_circle(&image, &start, &Default::default())
+            .expect("the frontal landmark");
+        assert!((got.x - c.cx).hypot(got.y - c.cy) < 0.5, "{got:?}");
+        assert!((got.r - 800.0 * 0.25 / 1.5).abs() < 1.0, "{got:?}");
+    }
+
+    #[test]
+    fn the_meht_frame_shows_the_landmark() {
+        // The disk on the horizon row: 139 px wide (eq. 5.18), less the strip and the secondary
+        // disk (16 and 34 px, partly overlapping).
+        let image = meht_frame();
+        assert_eq!(image.dimensions(), (640, 480));
+        let row = vision_camera().cy.round() as u32;
+        let dark = (0..640).filter(|&x| image.get_pixel(x, row).0[0] < 60).count();
+        assert!((80..140).contains(&dark), "{dark} dark pixels on the horizon");
+    }
+}

@@ -336,6 +336,8 @@ fn main() -> ExitCode {
             let wodf = bench::wodf_us(samples.max(3));
             let plan = bench::plan_ms(samples.max(3));
             let place = bench::place_approx_ms(samples.clamp(3, 7));
+            let meht = bench::meht_ms(samples.clamp(3, 15));
+            let track = bench::track_ms(samples.max(3));
             if json {
                 out!(
                     "{}",
@@ -348,6 +350,10 @@ fn main() -> ExitCode {
                     "wodf_us": wodf,
                     "plan_ms": plan,
                     "place_approx_ms": place.0,
+                    "meht_ms": meht.0,
+                    "meht_found": meht.1,
+                    "track_ms": track.0,
+                    "track_found": track.1,
                     "sim_bench_sim_time_s": sim.1,
                     "sim_bench_cycles": sim.2,
                     "sim_bench_contacts": sim.3,
@@ -378,6 +384,17 @@ fn main() -> ExitCode {
                     place.0,
                     place.1,
                     place.2
+                );
+                let found = |f: bool| if f { "found" } else { "NOT found" };
+                out!(
+                    "meht_ms                 {:9.2}  (locate on a 640×480 frame, f = 800, σ = 4, landmark at 2.5 m, aspect 30°: {}; one thread)",
+                    meht.0,
+                    found(meht.1)
+                );
+                out!(
+                    "track_ms                {:9.3}  (circle tracking window, frontal landmark at 1.5 m: {})",
+                    track.0,
+                    found(track.1)
                 );
                 out!(
                     "sim_realtime_factor     {:9.1}  (20 m drive, all 8 sonars + 8 IR every cycle: {:.1} s simulated, {} cycles, {} contacts)",
