@@ -201,14 +201,16 @@ fn robust_mean(mut v: Vec<f64>, gate: f64) -> Option<f64> {
 /// with the primary disk's black above and below it is a chord of the secondary disk's
 /// projection, an ellipse centred on the horizon; chord² is a quadratic in the column
 /// (c² = A x² + B x + C), whose vertex is the ellipse's middle — found from whatever part of it
-/// an occluder and the strip leave. `r_px` is its expected vertical semi-axis; `reach` how far
-/// from the strip its middle may be, pixels.
+/// an occluder and the strip leave. `r_px` is its expected vertical semi-axis, `half_width_px`
+/// its expected horizontal one (r_px·cos θ); `reach` how far from the strip its middle may be,
+/// pixels.
 pub fn find_secondary(
     image: &GrayImage,
     e: &Ellipse,
     strip: &Strip,
     lv: &Levels,
     r_px: f64,
+    half_width_px: f64,
     reach: f64,
 ) -> Option<Secondary> {
     if r_px < 1.5 {
@@ -259,14 +261,76 @@ pub fn find_secondary(
     }
     let (lo, hi) =
         samples.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), s| (l.min(s.0), h.max(s.0)));
-    if hi - lo < 2.0 {
+    // The vertex of the chord parabola, when it is one and the disk's shape.
+    let vertex = (samples.len() >= 3 && hi - lo >= 2.0).then(|| chord_vertex(&samples)).flatten().filter(
+        |&(centre, height, half_width)| {
+            (height - r_px).abs() <= 0.3 * r_px + 1.0
+                && half_width <= 1.3 * r_px + 1.0
+                && half_width >= 0.2 * r_px
+                && centre
+                    >= lo
+                        - 0.35 * r_px
+                        - if lo <= strip_hi + 2.0 && lo >= strip.x { strip.width } else { 0.0 }
+                && centre
+                    <= hi
+                        + 0.35 * r_px
+                        + if hi >= strip_lo - 2.0 && hi <= strip.x { strip.width } else { 0.0 }
+        },
+    );
+    if let Some((centre, ..)) = vertex
+        && centre > lo + 1.0
+        && centre < hi - 1.0
+    {
+        return ((centre - strip.x).abs() <= reach + 1.0).then_some(Secondary { x: centre });
+    }
+    // With the vertex outside the columns seen, or too few columns for a parabola, the part seen
+    // lies beside the strip or an occluder that hides the rest: on the vertex's side, or else on
+    // the side where the primary disk's black does not follow the last column seen.
+    let side = match vertex {
+        Some((centre, ..)) => {
+            if centre >= hi - 1.0 {
+                1.0
+            } else {
+                -1.0
+            }
+        }
+        None if samples.len() >= 2 => {
+            let black_beyond = |x: f64| at(x.round() as i64, y0) < black;
+            match (black_beyond(lo - 1.5), black_beyond(hi + 1.5)) {
+                (true, false) => 1.0,
+                (false, true) => -1.0,
+                _ => return None,
+            }
+        }
+        None => return None,
+    };
+    // Seen from one side only (the rest under the strip or an occluder): the vertex is an
+    // extrapolation. Take the disk's known shape instead — semi-axes `half_width_px` across and
+    // `r_px` up — and place its middle from each chord: x ± a₂·√(1 − (c/2b₂)²).
+    let mut from_chords: Vec<f64> = samples
+        .iter()
+        .filter_map(|&(x, c2)| {
+            let u = c2.sqrt() / (2.0 * r_px);
+            (0.3..=0.92).contains(&u).then(|| x + side * half_width_px * (1.0 - u * u).sqrt())
+        })
+        .collect();
+    if from_chords.len() < 2 {
         return None;
     }
-    // Least squares for (A, B, C), x centred for conditioning.
+    from_chords.sort_by(f64::total_cmp);
+    let x = from_chords[from_chords.len() / 2];
+    ((x - strip.x).abs() <= reach + 1.0).then_some(Secondary { x })
+}
+
+/// The vertex of c² = A x² + B x + C fitted to (column, chord²) samples by least squares:
+/// (its column, the ellipse's vertical semi-axis, its horizontal one); `None` unless it opens
+/// downwards.
+fn chord_vertex(samples: &[(f64, f64)]) -> Option<(f64, f64, f64)> {
+    // x centred for conditioning.
     let xm = samples.iter().map(|s| s.0).sum::<f64>() / samples.len() as f64;
     let mut m = nalgebra::Matrix3::<f64>::zeros();
     let mut v = nalgebra::Vector3::<f64>::zeros();
-    for &(x, c2) in &samples {
+    for &(x, c2) in samples {
         let u = x - xm;
         let row = nalgebra::Vector3::new(u * u, u, 1.0);
         m += row * row.transpose();
@@ -277,33 +341,29 @@ pub fn find_secondary(
     if !(a < 0.0) {
         return None;
     }
-    let centre = xm - b / (2.0 * a);
-    let peak = c - b * b / (4.0 * a);
-    // Its height and width must be the secondary disk's (its width is r_px·cos θ at most), and
-    // its middle no farther outside the columns seen than a third of its radius.
-    let height = peak.max(0.0).sqrt() / 2.0;
-    let half_width = (peak.max(0.0) / -a).sqrt();
-    let ok = (height - r_px).abs() <= 0.3 * r_px + 1.0
-        && half_width <= 1.3 * r_px + 1.0
-        && half_width >= 0.2 * r_px
-        && centre >= lo - 0.35 * r_px - if lo <= strip_hi + 2.0 && lo >= strip.x { strip.width } else { 0.0 }
-        && centre <= hi + 0.35 * r_px + if hi >= strip_lo - 2.0 && hi <= strip.x { strip.width } else { 0.0 }
-        && (centre - strip.x).abs() <= reach + 1.0;
-    ok.then_some(Secondary { x: centre })
+    let peak = (c - b * b / (4.0 * a)).max(0.0);
+    Some((xm - b / (2.0 * a), peak.sqrt() / 2.0, (peak / -a).sqrt()))
 }
 
-/// Verify `e` and measure the landmark's pose (see the module doc).
+/// Without the strip, the share of the outline that must be seen (an arc of 160°): on a shorter
+/// arc the centre, a and b trade for each other and the aspect is not to be trusted (measured:
+/// errors past 8° on a 130° arc at 4 m).
+pub const MIN_OUTLINE_WITHOUT_STRIP: f64 = 160.0 / 360.0;
+
+/// Verify `e` and measure the landmark's pose (see the module doc). `outline_seen` is the share
+/// of its outline the edge pixels support.
 pub fn measure(
     image: &GrayImage,
     e: &Ellipse,
     camera: &CameraModel,
     geometry: &LandmarkGeometry,
     max_aspect: f64,
+    outline_seen: f64,
 ) -> Result<Detection, Rejection> {
     let r = geometry.primary_radius;
     let lv = levels(image, e).ok_or(Rejection::NotDark)?;
     let Some(strip) = find_strip(image, e, &lv) else {
-        return if strip_may_be_hidden(image, e, &lv) {
+        return if outline_seen >= MIN_OUTLINE_WITHOUT_STRIP && strip_may_be_hidden(image, e, &lv) {
             measure_without_strip(e, camera, r, max_aspect)
         } else {
             Err(Rejection::NoStrip)
@@ -343,7 +403,7 @@ pub fn measure(
     let r2_px = camera.fy * geometry.secondary_radius / (distance - offset * theta_w.cos());
     let reach = f * offset * max_aspect.sin() / (distance - offset) + 2.0;
     let secondary = if geometry.secondary_radius > 0.0 {
-        find_secondary(image, e, &strip, &lv, r2_px, reach)
+        find_secondary(image, e, &strip, &lv, r2_px, r2_px * theta_w.cos(), reach)
     } else {
         None
     };
@@ -510,4 +570,43 @@ fn fuse(f: f64, d: f64, r: f64, offset: f64, w: f64, theta_w: f64, theta_p: f64)
     let sd_p = (SD_PARALLAX_PX * (d - offset * c) / (f * offset * c)).max(1e-4);
     let (ww, wp) = (1.0 / (sd_w * sd_w), 1.0 / (sd_p * sd_p));
     (ww * theta_w * sign + wp * theta_p) / (ww + wp)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::vision::geometry::{centre_offset_px, projected_width};
+
+    fn camera() -> CameraModel {
+        CameraModel { fx: 800.0, fy: 800.0, ..sparta_drivers::profile::Profile::sparta().camera }
+    }
+
+    #[test]
+    fn the_exact_projection_on_the_axis_is_eq_5_18_and_5_30() {
+        let c = camera();
+        for deg in [-50.0f64, -10.0, 0.0, 25.0, 60.0] {
+            let t = deg.to_radians();
+            let (xl, xr, b) = project_disk(&c, 0.25, 2.0, t, 0.0);
+            assert!((xr - xl - projected_width(800.0, 2.0, 0.25, t)).abs() < 1e-9, "{deg}");
+            // The true centre (the principal point) is c left of the middle when θ > 0.
+            assert!(((xl + xr) / 2.0 - c.cx - centre_offset_px(800.0, 2.0, 0.25, t)).abs() < 1e-9, "{deg}");
+            // The height is at least the strip's half-length fR/D, more when tilted.
+            assert!((100.0 - 1e-9..100.0 * 1.01).contains(&b), "{deg}: {b}");
+        }
+        // Off the axis by φ the disk appears at its bearing.
+        let (xl, xr, _) = project_disk(&c, 0.25, 3.0, 0.0, 8f64.to_radians());
+        let centre = super::super::camera::column_of_bearing(&c, 8f64.to_radians());
+        assert!(xl < centre && centre < xr);
+    }
+
+    #[test]
+    fn the_pose_from_the_outline_inverts_the_projection() {
+        let c = camera();
+        let (d, t, phi) = (2.2, 35f64.to_radians(), -5f64.to_radians());
+        let (xl, xr, b) = project_disk(&c, 0.25, d, t, phi);
+        let e = Ellipse { x0: (xl + xr) / 2.0, y0: c.cy, a: (xr - xl) / 2.0, b };
+        let det = measure_without_strip(&e, &c, 0.25, 70f64.to_radians()).unwrap();
+        assert!((det.distance_m - d).abs() < 1e-6 && (det.aspect - t).abs() < 1e-6, "{det:?}");
+        assert!((det.bearing - phi).abs() < 1e-6 && det.sign_from == SignFrom::Unknown, "{det:?}");
+    }
 }

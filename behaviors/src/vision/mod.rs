@@ -156,7 +156,8 @@ fn search(
         };
         let outcome = match refined {
             Some(e) if arc_coverage(&edge_pixels, &e) >= MIN_ARC_SECTORS => {
-                landmark::measure(image, &e, camera, geometry, options.max_aspect)
+                let seen = arc_coverage(&edge_pixels, &e) as f64 / 36.0;
+                landmark::measure(image, &e, camera, geometry, options.max_aspect, seen)
             }
             Some(_) => Err(landmark::Rejection::Proportions),
             None => Err(landmark::Rejection::NotDark),
@@ -186,3 +187,72 @@ fn arc_coverage(edges: &[edges::EdgePixel], e: &Ellipse) -> usize {
 
 /// Sectors [`arc_coverage`] must find: a quarter of the outline (what a 75 % occlusion leaves).
 const MIN_ARC_SECTORS: usize = 9;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use sparta_drivers::sim::vision_scenes::{Case, Kind, Side, camera_model, render_case};
+    use sparta_drivers::world::LandmarkGeometry;
+
+    fn run(case: &Case) -> (Option<Detection>, sparta_drivers::sim::vision_scenes::Truth) {
+        let (image, truth) = render_case(case);
+        (locate(&image, &camera_model(), &LandmarkGeometry::default(), &LocateOptions::default()), truth)
+    }
+
+    #[test]
+    fn a_landmark_is_found_and_measured() {
+        for (d, theta, off) in [(1.2, 60.0, 8.0), (2.5, -30.0, 0.0), (4.0, -60.0, -8.0), (3.0, 3.0, 4.0)] {
+            let (found, truth) = run(&Case::new(Kind::Landmark, d, theta, off, 0.0, Side::None, 7));
+            let det = found.unwrap_or_else(|| panic!("D {d} θ {theta}: not found"));
+            assert!((det.distance_m / truth.distance_m - 1.0).abs() < 0.005, "D {d} θ {theta}: {det:?}");
+            assert!((det.aspect - truth.aspect).abs().to_degrees() < 1.0, "D {d} θ {theta}: {det:?}");
+            assert!((det.bearing - truth.bearing).abs().to_degrees() < 0.1, "D {d} θ {theta}: {det:?}");
+            assert_eq!(det.sign_from, SignFrom::SecondaryDisk, "D {d} θ {theta}");
+            assert!(det.strip_seen);
+        }
+    }
+
+    #[test]
+    fn decoys_are_not_landmarks() {
+        for kind in [Kind::DecoyDisk, Kind::DarkBox, Kind::ClutterOnly] {
+            for seed in 0..3 {
+                let (found, _) = run(&Case::new(kind, 2.0, 20.0, 0.0, 0.0, Side::None, seed));
+                assert!(found.is_none(), "{kind:?} seed {seed}: {found:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn half_hidden_from_the_far_side_the_outline_alone_gives_distance_and_aspect_but_no_sign() {
+        // θ = 45° from the left at 50 %: the area's halfway line falls past the strip (the near
+        // side looks bigger), so both the strip and the secondary disk are hidden.
+        let (found, truth) = run(&Case::new(Kind::Landmark, 1.6, 45.0, 0.0, 0.5, Side::Left, 3));
+        let det = found.expect("found from its outline");
+        assert!(!det.strip_seen && !det.secondary_seen);
+        assert_eq!(det.sign_from, SignFrom::Unknown);
+        assert!((det.aspect - truth.aspect.abs()).abs().to_degrees() < 2.0, "{det:?}");
+        assert!((det.distance_m / truth.distance_m - 1.0).abs() < 0.01, "{det:?}");
+    }
+
+    #[test]
+    fn three_quarters_hidden_without_the_strip_is_not_reported() {
+        // A 130° arc: too short for the outline alone (MIN_OUTLINE_WITHOUT_STRIP).
+        let (found, _) = run(&Case::new(Kind::Landmark, 4.0, -5.0, 0.0, 0.75, Side::Left, 3));
+        assert!(found.is_none(), "{found:?}");
+        // From below, the strip still shows above the panel: measured.
+        let (found, truth) = run(&Case::new(Kind::Landmark, 2.0, 30.0, 0.0, 0.75, Side::Bottom, 3));
+        let det = found.expect("found with the strip");
+        assert!((det.aspect.abs() - truth.aspect.abs()).abs().to_degrees() < 2.0, "{det:?}");
+    }
+
+    #[test]
+    fn without_refinement_the_hough_bin_is_the_answer() {
+        let (image, _) = render_case(&Case::new(Kind::Landmark, 2.0, 20.0, 0.0, 0.0, Side::None, 1));
+        let options = LocateOptions { refine: false, ..LocateOptions::default() };
+        let (found, trace) = locate_traced(&image, &camera_model(), &LandmarkGeometry::default(), &options);
+        let det = found.expect("found");
+        let peak = trace.candidates[0].0.ellipse;
+        assert_eq!(det.ellipse, peak);
+        assert!(!trace.edges.is_empty());
+    }
+}
