@@ -311,13 +311,6 @@ impl Profile {
     /// Whether the values make physical sense; the first problem found, by field path.
     pub fn problems(&self) -> Vec<(&'static str, String)> {
         let mut out = vec![];
-        for f in FIELDS {
-            let v = self.get(f.path).unwrap_or(f64::NAN);
-            let nonneg_ok = v >= 0.0 || f.path.ends_with("angle_deg") || f.path.starts_with("pan.");
-            if !nonneg_ok {
-                out.push((f.path, format!("`{}` must be ≥ 0", f.path)));
-            }
-        }
         let positive = [
             ("drive.wheel_base_m", self.drive.wheel_base_m),
             ("drive.ticks_per_m", self.drive.ticks_per_m),
@@ -330,6 +323,14 @@ impl Profile {
             ("camera.fy", self.camera.fy),
             ("landmark.detect_range_m", self.landmark_range_m),
         ];
+        for f in FIELDS {
+            let v = self.get(f.path).unwrap_or(f64::NAN);
+            let nonneg_ok = v >= 0.0 || f.path.ends_with("angle_deg") || f.path.starts_with("pan.");
+            // A field that must be positive says so once, below.
+            if !nonneg_ok && !positive.iter().any(|(p, _)| *p == f.path) {
+                out.push((f.path, format!("`{}` must be ≥ 0", f.path)));
+            }
+        }
         for (p, v) in positive {
             if !(v > 0.0) {
                 out.push((p, format!("`{p}` must be > 0")));

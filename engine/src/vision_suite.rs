@@ -56,6 +56,10 @@ pub struct SuiteArgs {
     /// Worker threads (default: one per core).
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,
+    /// Take each Hough peak as it is, without the least-squares refinement (to measure what the
+    /// refinement is worth).
+    #[arg(long)]
+    pub no_refine: bool,
 }
 
 /// What `locate` made of one case.
@@ -140,22 +144,22 @@ fn max(v: &[f64]) -> Option<f64> {
     v.iter().copied().reduce(f64::max)
 }
 
-/// Render every case, run `locate` on it (in parallel) and score the results.
+/// Render every case, run `locate` on it (in parallel, with the default options) and score the
+/// results.
 pub fn score(cases: &[Case]) -> SuiteScore {
-    score_with_progress(cases, &|| {})
+    score_with_progress(cases, &LocateOptions::default(), &|| {})
 }
 
-/// [`score`], calling `tick` after each case.
-pub fn score_with_progress(cases: &[Case], tick: &(dyn Fn() + Sync)) -> SuiteScore {
+/// [`score`] with `options` for `locate`, calling `tick` after each case.
+pub fn score_with_progress(cases: &[Case], options: &LocateOptions, tick: &(dyn Fn() + Sync)) -> SuiteScore {
     let camera = camera_model();
     let geometry = LandmarkGeometry::default();
-    let options = LocateOptions::default();
     let (truths, outcomes): (Vec<Truth>, Vec<Outcome>) = cases
         .par_iter()
         .map(|case| {
             let (image, truth) = render_case(case);
             let t0 = Instant::now();
-            let detection = locate(&image, &camera, &geometry, &options);
+            let detection = locate(&image, &camera, &geometry, options);
             let ms = t0.elapsed().as_secs_f64() * 1e3;
             tick();
             (truth, Outcome { detection, ms })
@@ -462,7 +466,8 @@ pub fn run(args: &SuiteArgs) -> ExitCode {
     let (name, cases) = if args.full { ("full", full_suite()) } else { ("reduced", reduced_suite()) };
     let start = Instant::now();
     let bar = progress(cases.len() as u64);
-    let score = pool.install(|| score_with_progress(&cases, &|| bar.inc(1)));
+    let options = LocateOptions { refine: !args.no_refine, ..LocateOptions::default() };
+    let score = pool.install(|| score_with_progress(&cases, &options, &|| bar.inc(1)));
     bar.finish_and_clear();
     let wall_s = start.elapsed().as_secs_f64();
     let unmet = score.meets_targets();
@@ -480,6 +485,7 @@ pub fn run(args: &SuiteArgs) -> ExitCode {
         let mut v = serde_json::to_value(&score).unwrap_or_default();
         if let Some(o) = v.as_object_mut() {
             o.insert("suite".into(), name.into());
+            o.insert("refine".into(), options.refine.into());
             o.insert("pass".into(), unmet.is_empty().into());
             o.insert("unmet".into(), unmet.clone().into());
             o.insert("wall_s".into(), wall_s.into());
@@ -487,7 +493,8 @@ pub fn run(args: &SuiteArgs) -> ExitCode {
         }
         let _ = writeln!(std::io::stdout(), "{v}");
     } else {
-        let mut s = format!("landmark suite ({name}): {} images in {wall_s:.1} s\n", cases.len());
+        let refine = if options.refine { "" } else { ", no least-squares refinement" };
+        let mut s = format!("landmark suite ({name}{refine}): {} images in {wall_s:.1} s\n", cases.len());
         s += &score.table();
         if unmet.is_empty() {
             s += "every target met\n";
