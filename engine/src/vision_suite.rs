@@ -1,12 +1,15 @@
 //! `sparta landmark suite`: [`locate`] scored against the acceptance targets on the synthetic
-//! images of [`sparta_drivers::sim::vision_scenes`], per occlusion level and decoy kind.
+//! images of [`sparta_drivers::sim::vision_scenes`], per occlusion level and decoy kind; with
+//! `--baseline`, the practitioner's pipeline [`locate_baseline`] scored the same way.
 //!
 //! How each figure is measured:
 //! - *aspect error*: ||θ̂| − |θ|| in degrees, over the landmarks found; the sign is scored on its
 //!   own, so a near-frontal view (|θ| ≤ 5°) where the sign is not defined by the image does not
 //!   count as a 10° error.
 //! - *sign*: over every case whose secondary disk is visible (more than half of its pixels show)
-//!   and |θ| > 5°; a miss counts as a wrong sign. Targeted up to 25 % occlusion.
+//!   and |θ| > 5°; a miss, or a detection that does not know the sign ([`SignFrom::Unknown`]: its
+//!   `aspect` is |θ|, right by chance when θ > 0), counts as a wrong sign. Targeted up to 25 %
+//!   occlusion.
 //! - *distance error*: |D̂ − D| / D in percent; *bearing error*: |φ̂ − φ| in degrees.
 //! - *false detection*: any detection in an image of a decoy disk, a dark box or clutter alone.
 //!
@@ -18,7 +21,9 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 use serde::Serialize;
-use sparta_behaviors::vision::{Detection, LocateOptions, locate};
+use sparta_behaviors::vision::baseline::locate_baseline;
+use sparta_behaviors::vision::{Detection, LocateOptions, SignFrom, locate};
+use sparta_drivers::profile::CameraModel;
 use sparta_drivers::sim::vision_scenes::{
     Case, Kind, Truth, camera_model, full_suite, reduced_suite, render_case,
 };
@@ -60,13 +65,54 @@ pub struct SuiteArgs {
     /// refinement is worth).
     #[arg(long)]
     pub no_refine: bool,
+    /// Score the practitioner's baseline (Otsu threshold, dark blobs, a free least-squares
+    /// ellipse, the pose from its axes; no horizon or axis constraint, no sign) instead of the
+    /// MEHT pipeline.
+    #[arg(long, conflicts_with = "no_refine")]
+    pub baseline: bool,
 }
 
-/// What `locate` made of one case.
+/// The detector the suite scores.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    /// [`locate`]: the dissertation's pipeline (edges, LSSD, MEHT, the strip and the secondary
+    /// disk).
+    Meht,
+    /// [`locate_baseline`]: Otsu threshold, dark blobs, Fitzgibbon's ellipse fit, D = fR/b and
+    /// |θ| = acos(minor/major); the sign is never known.
+    Baseline,
+}
+
+impl Method {
+    /// The function scored, for the table.
+    pub fn function(self) -> &'static str {
+        match self {
+            Method::Meht => "locate",
+            Method::Baseline => "locate_baseline",
+        }
+    }
+
+    /// Run it on one image; `options` apply to [`Method::Meht`] only.
+    pub fn detect(
+        self,
+        image: &image::GrayImage,
+        camera: &CameraModel,
+        geometry: &LandmarkGeometry,
+        options: &LocateOptions,
+    ) -> Option<Detection> {
+        match self {
+            Method::Meht => locate(image, camera, geometry, options),
+            Method::Baseline => locate_baseline(image, camera, geometry),
+        }
+    }
+}
+
+/// What the detector made of one case.
 #[derive(Debug, Clone)]
 pub struct Outcome {
     pub detection: Option<Detection>,
-    /// Time spent in `locate`, milliseconds.
+    /// Time spent in the detector, milliseconds.
     pub ms: f64,
 }
 
@@ -123,6 +169,8 @@ pub struct Failure {
 /// failed a target, and the worst aspect error of each level).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SuiteScore {
+    /// The detector scored.
+    pub method: Method,
     pub cases: usize,
     pub levels: Vec<LevelScore>,
     pub decoys: Vec<DecoyScore>,
@@ -147,11 +195,16 @@ fn max(v: &[f64]) -> Option<f64> {
 /// Render every case, run `locate` on it (in parallel, with the default options) and score the
 /// results.
 pub fn score(cases: &[Case]) -> SuiteScore {
-    score_with_progress(cases, &LocateOptions::default(), &|| {})
+    score_with_progress(cases, Method::Meht, &LocateOptions::default(), &|| {})
 }
 
-/// [`score`] with `options` for `locate`, calling `tick` after each case.
-pub fn score_with_progress(cases: &[Case], options: &LocateOptions, tick: &(dyn Fn() + Sync)) -> SuiteScore {
+/// [`score`] of `method` (with `options` for `locate`), calling `tick` after each case.
+pub fn score_with_progress(
+    cases: &[Case],
+    method: Method,
+    options: &LocateOptions,
+    tick: &(dyn Fn() + Sync),
+) -> SuiteScore {
     let camera = camera_model();
     let geometry = LandmarkGeometry::default();
     let (truths, outcomes): (Vec<Truth>, Vec<Outcome>) = cases
@@ -159,17 +212,18 @@ pub fn score_with_progress(cases: &[Case], options: &LocateOptions, tick: &(dyn 
         .map(|case| {
             let (image, truth) = render_case(case);
             let t0 = Instant::now();
-            let detection = locate(&image, &camera, &geometry, options);
+            let detection = method.detect(&image, &camera, &geometry, options);
             let ms = t0.elapsed().as_secs_f64() * 1e3;
             tick();
             (truth, Outcome { detection, ms })
         })
         .unzip();
-    tally(cases, &truths, &outcomes)
+    tally(method, cases, &truths, &outcomes)
 }
 
-/// Score given outcomes against the cases' truth (the part of [`score`] after `locate`).
-pub fn tally(cases: &[Case], truths: &[Truth], outcomes: &[Outcome]) -> SuiteScore {
+/// Score `method`'s outcomes against the cases' truth (the part of [`score`] after the
+/// detector).
+pub fn tally(method: Method, cases: &[Case], truths: &[Truth], outcomes: &[Outcome]) -> SuiteScore {
     let mut failures = vec![];
     let landmark = |i: &usize| cases[*i].kind == Kind::Landmark;
     let mut pcts: Vec<u32> = (0..cases.len()).filter(landmark).map(|i| cases[i].occlusion_pct()).collect();
@@ -211,7 +265,8 @@ pub fn tally(cases: &[Case], truths: &[Truth], outcomes: &[Outcome]) -> SuiteSco
                 distance.push((det.distance_m - truth.distance_m).abs() / truth.distance_m * 100.0);
                 bearing.push((det.bearing - truth.bearing).abs().to_degrees());
                 if sign_case {
-                    if det.aspect.signum() == truth.aspect.signum() && det.aspect != 0.0 {
+                    let stated = det.sign_from != SignFrom::Unknown;
+                    if stated && det.aspect.signum() == truth.aspect.signum() && det.aspect != 0.0 {
                         sign_right += 1;
                     } else if target_sign {
                         failures.push(Failure { id: cases[i].id.clone(), what: "wrong sign", case: i });
@@ -266,6 +321,7 @@ pub fn tally(cases: &[Case], truths: &[Truth], outcomes: &[Outcome]) -> SuiteSco
     failures.sort_by_key(|f| f.case);
     let ms: Vec<f64> = outcomes.iter().map(|o| o.ms).collect();
     SuiteScore {
+        method,
         cases: cases.len(),
         levels,
         decoys,
@@ -389,7 +445,8 @@ impl SuiteScore {
         let clean = self.decoys.iter().all(|d| d.false_detections == 0);
         s += &format!("false detections (target 0): {} {}\n", decoys.join(", "), mark(clean));
         s += &format!(
-            "locate: median {} ms, max {} ms\n",
+            "{}: median {} ms, max {} ms\n",
+            self.method.function(),
             opt(self.locate_median_ms, 1),
             opt(self.locate_max_ms, 1)
         );
@@ -467,7 +524,8 @@ pub fn run(args: &SuiteArgs) -> ExitCode {
     let start = Instant::now();
     let bar = progress(cases.len() as u64);
     let options = LocateOptions { refine: !args.no_refine, ..LocateOptions::default() };
-    let score = pool.install(|| score_with_progress(&cases, &options, &|| bar.inc(1)));
+    let method = if args.baseline { Method::Baseline } else { Method::Meht };
+    let score = pool.install(|| score_with_progress(&cases, method, &options, &|| bar.inc(1)));
     bar.finish_and_clear();
     let wall_s = start.elapsed().as_secs_f64();
     let unmet = score.meets_targets();
@@ -485,7 +543,9 @@ pub fn run(args: &SuiteArgs) -> ExitCode {
         let mut v = serde_json::to_value(&score).unwrap_or_default();
         if let Some(o) = v.as_object_mut() {
             o.insert("suite".into(), name.into());
-            o.insert("refine".into(), options.refine.into());
+            // The refinement is the MEHT's; the baseline has none to switch.
+            let refine = (method == Method::Meht).then_some(options.refine);
+            o.insert("refine".into(), refine.into());
             o.insert("pass".into(), unmet.is_empty().into());
             o.insert("unmet".into(), unmet.clone().into());
             o.insert("wall_s".into(), wall_s.into());
@@ -493,8 +553,15 @@ pub fn run(args: &SuiteArgs) -> ExitCode {
         }
         let _ = writeln!(std::io::stdout(), "{v}");
     } else {
-        let refine = if options.refine { "" } else { ", no least-squares refinement" };
-        let mut s = format!("landmark suite ({name}{refine}): {} images in {wall_s:.1} s\n", cases.len());
+        let variant = match method {
+            Method::Meht if options.refine => "",
+            Method::Meht => ", no least-squares refinement",
+            Method::Baseline => {
+                ", BASELINE: Otsu threshold, dark blobs, direct ellipse fit, no horizon or axis constraint, \
+                 no sign"
+            }
+        };
+        let mut s = format!("landmark suite ({name}{variant}): {} images in {wall_s:.1} s\n", cases.len());
         s += &score.table();
         if unmet.is_empty() {
             s += "every target met\n";
@@ -514,7 +581,7 @@ pub fn run(args: &SuiteArgs) -> ExitCode {
 
 #[cfg(test)]
 mod tests {
-    use sparta_behaviors::vision::{Ellipse, SignFrom};
+    use sparta_behaviors::vision::Ellipse;
     use sparta_drivers::sim::vision_scenes::Side;
 
     use super::*;
@@ -571,7 +638,7 @@ mod tests {
             (c, t)
         };
         let o = outcomes(&cases, &truths, |_, c, t| (c.kind == Kind::Landmark).then(|| perfect(t, 0.0)));
-        let s = tally(&cases, &truths, &o);
+        let s = tally(Method::Meht, &cases, &truths, &o);
         assert_eq!(s.meets_targets(), Vec::<String>::new(), "{}", s.table());
         assert_eq!(s.levels.iter().map(|l| l.occlusion_pct).collect::<Vec<_>>(), [0, 25, 50, 75]);
         assert!(s.levels.iter().all(|l| l.found == 3 && l.max_aspect_err_deg == Some(0.0)));
@@ -599,7 +666,7 @@ mod tests {
             (_, Kind::DarkBox) => Some(perfect(t, 0.0)),
             _ => None,
         });
-        let s = tally(&cases, &truths, &o);
+        let s = tally(Method::Meht, &cases, &truths, &o);
         let unmet = s.meets_targets();
         let has = |text: &str| unmet.iter().any(|u| u.contains(text));
         assert!(has("25 % occlusion: found 2 of 3"), "{unmet:?}");
@@ -626,7 +693,7 @@ mod tests {
             let t = truths(&c);
             (c, t)
         };
-        let s = tally(&cases, &truths, &outcomes(&cases, &truths, |_, _, _| None));
+        let s = tally(Method::Meht, &cases, &truths, &outcomes(&cases, &truths, |_, _, _| None));
         let unmet = s.meets_targets();
         assert!(
             unmet.iter().any(|u| u.contains("75 % occlusion: nothing found to measure the aspect error"))
@@ -634,5 +701,17 @@ mod tests {
         assert!(unmet.iter().any(|u| u.contains("0 % occlusion: nothing found to measure the distance")));
         assert!(unmet.iter().any(|u| u.contains("found 0 of 3")));
         assert!(s.decoys.iter().all(|d| d.false_detections == 0));
+    }
+
+    #[test]
+    fn the_baseline_is_scored_the_same_way_and_never_has_the_sign() {
+        let s = score_with_progress(&cases(), Method::Baseline, &LocateOptions::default(), &|| {});
+        assert_eq!(s.method, Method::Baseline);
+        assert_eq!(serde_json::to_value(&s).unwrap()["method"], "baseline");
+        assert!(s.table().contains("locate_baseline: median"), "{}", s.table());
+        // Unoccluded it finds the landmark, but |θ| alone never counts as a right sign.
+        assert_eq!(s.levels[0].found, 3, "{}", s.table());
+        assert!(s.levels[0].sign_cases > 0 && s.levels.iter().all(|l| l.sign_right == 0), "{}", s.table());
+        assert_eq!(serde_json::to_value(score(&[])).unwrap()["method"], "meht");
     }
 }

@@ -13,6 +13,7 @@
 //! [`track`] is the servo's circle tracker (§5.7); [`geometry`] the exact projection model (§5.6)
 //! and [`camera`] the pinhole (eq. 5.1).
 
+pub mod baseline;
 pub mod camera;
 pub mod edges;
 pub mod fit;
