@@ -12,7 +12,6 @@ use plotters::prelude::*;
 
 use sparta_behaviors::vision::{self, Detection, LocateOptions, SignFrom, Trace};
 use sparta_drivers::profile::CameraModel;
-use sparta_drivers::world::LandmarkGeometry;
 
 /// Exit code for bad input (FORMATS.md).
 const BAD_INPUT: u8 = 2;
@@ -25,6 +24,10 @@ pub struct LocateArgs {
     /// The camera file (FORMATS.md: width, height, fx, fy, cx, cy).
     #[arg(long, value_name = "CAMERA.yaml")]
     pub camera: PathBuf,
+    /// The robot profile (built-in name or file) whose `landmark.*` geometry to look for
+    /// (primary radius, strip width, secondary disk); the camera comes from `--camera`.
+    #[arg(long, default_value = "sparta", value_name = "NAME|PATH")]
+    pub profile: String,
     /// Nearest landmark distance to look for, metres.
     #[arg(long, default_value_t = 1.0)]
     pub min_distance: f64,
@@ -69,6 +72,18 @@ pub fn locate(args: &LocateArgs) -> ExitCode {
             return ExitCode::from(BAD_INPUT);
         }
     };
+    let geometry = match crate::profile_file::load_profile(&args.profile) {
+        Ok(p) => p.profile.landmark.clone(),
+        Err(ds) => {
+            for d in &ds {
+                let _ = writeln!(std::io::stderr(), "{}", d.headline());
+            }
+            return ExitCode::from(BAD_INPUT);
+        }
+    };
+    if !(geometry.primary_radius > 0.0) {
+        return fail(format!("{}: `landmark.primary_radius_m` must be > 0", args.profile));
+    }
     let (near, far) = (args.min_distance, args.max_distance);
     if !(near > 0.0 && far > near && far.is_finite()) {
         return fail(format!("--min-distance/--max-distance: need 0 < min < max, not {near} and {far}"));
@@ -90,7 +105,6 @@ pub fn locate(args: &LocateArgs) -> ExitCode {
     }
     let options =
         LocateOptions { distance_range_m: (near, far), refine: !args.no_refine, ..LocateOptions::default() };
-    let geometry = LandmarkGeometry::default();
     let start = Instant::now();
     let (found, trace) = if args.plot.is_some() {
         let (d, t) = vision::locate_traced(&image, &camera, &geometry, &options);

@@ -271,3 +271,28 @@ fn a_bad_camera_value_is_refused_at_its_line() {
         assert!(lines.iter().any(|l| l.contains(says)), "fx: {value}: says {says}:\n{}", out.2);
     }
 }
+
+#[test]
+fn the_profile_sets_the_landmark_geometry() {
+    // A landmark twice the size in every dimension, twice as far, looks the same: with a profile
+    // saying so, the same image reads twice the distance and the same aspect.
+    let (dir, camera) = with_camera("locate-profile");
+    let (image, _) = render_case(&landmark_case());
+    let image = save_grey(&dir, "grey.png", &image);
+    let base = one_object(&locate(&image, &camera, &[]).1);
+    let profile = dir.write(
+        "big.yaml",
+        "name: big-landmark\nlandmark: { primary_radius_m: 0.5, strip_width_m: 0.1, secondary_radius_m: 0.1, secondary_offset_m: 0.24 }\n",
+    );
+    let profile = profile.to_str().expect("utf-8 path");
+    let (code, out, err) = locate(&image, &camera, &["--profile", profile, "--max-distance", "10"]);
+    assert_eq!(code, 0, "{err}");
+    let big = one_object(&out);
+    let d = |o: &serde_json::Map<String, Value>, k: &str| o[k].as_f64().expect(k);
+    assert!((d(&big, "distance_m") / d(&base, "distance_m") - 2.0).abs() < 1e-3, "{big:?} vs {base:?}");
+    assert!((d(&big, "aspect_deg") - d(&base, "aspect_deg")).abs() < 0.05, "{big:?} vs {base:?}");
+    // An unknown profile is bad input.
+    let (code, _, err) = locate(&image, &camera, &["--profile", "no-such-profile"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("no-such-profile"), "{err}");
+}
