@@ -73,7 +73,7 @@ pub fn locate(args: &LocateArgs) -> ExitCode {
         }
     };
     let geometry = match crate::profile_file::load_profile(&args.profile) {
-        Ok(p) => p.profile.landmark.clone(),
+        Ok(p) => p.profile.landmark,
         Err(ds) => {
             for d in &ds {
                 let _ = writeln!(std::io::stderr(), "{}", d.headline());
@@ -81,7 +81,7 @@ pub fn locate(args: &LocateArgs) -> ExitCode {
             return ExitCode::from(BAD_INPUT);
         }
     };
-    if !(geometry.primary_radius > 0.0) {
+    if geometry.primary_radius.is_nan() || geometry.primary_radius <= 0.0 {
         return fail(format!("{}: `landmark.primary_radius_m` must be > 0", args.profile));
     }
     let (near, far) = (args.min_distance, args.max_distance);
