@@ -155,10 +155,9 @@ fn search(
         } else {
             Some(p.ellipse)
         };
-        let outcome = match refined {
-            Some(e) if arc_coverage(&edge_pixels, &e) >= MIN_ARC_SECTORS => {
-                let seen = arc_coverage(&edge_pixels, &e) as f64 / 36.0;
-                landmark::measure(image, &e, camera, geometry, options.max_aspect, seen)
+        let outcome = match refined.map(|e| (e, arc_coverage(&edge_pixels, &e))) {
+            Some((e, sectors)) if sectors >= MIN_ARC_SECTORS => {
+                landmark::measure(image, &e, camera, geometry, options.max_aspect, sectors as f64 / 36.0)
             }
             Some(_) => Err(landmark::Rejection::Proportions),
             None => Err(landmark::Rejection::NotDark),
