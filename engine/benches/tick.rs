@@ -3,9 +3,9 @@
 //! vision, `locate` on a full frame (`meht_ms`) and the servo's circle tracker (`track_ms`).
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use sparta_drivers::sim::vision_scenes::camera_model;
 use sparta_engine::bench::{
     BENCH_LEAVES, bonsai_running_tick, bonsai_running_tree, engine_mission, meht_frame, track_workload,
-    vision_camera,
 };
 
 fn tick(c: &mut Criterion) {
@@ -25,7 +25,7 @@ fn vision(c: &mut Criterion) {
     use sparta_behaviors::vision::{LocateOptions, locate};
     let mut group = c.benchmark_group("vision");
     group.sample_size(20);
-    let (image, camera) = (meht_frame(), vision_camera());
+    let (image, camera) = (meht_frame(), camera_model());
     let (geometry, options) = (sparta_drivers::world::LandmarkGeometry::default(), LocateOptions::default());
     group.bench_function("meht_locate_640x480", |b| b.iter(|| locate(&image, &camera, &geometry, &options)));
     let (image, start) = track_workload();

@@ -8,6 +8,7 @@ use std::time::Instant;
 use bonsai_bt::{Action, BT, Behavior, Event, UpdateArgs};
 
 use sparta_behaviors::{Leaf, LeafKind, LeafSpec, Registry, Status, TickCtx};
+use sparta_drivers::sim::vision_scenes::camera_model;
 
 use crate::runtime::Mission;
 use crate::tree;
@@ -222,17 +223,7 @@ pub fn place_approx_ms(samples: usize) -> (f64, usize, usize) {
     (ms, sites, placed)
 }
 
-/// The vision benchmarks' camera: the SPARTA camera with f = 800 px and pixel noise σ = 4.
-pub fn vision_camera() -> sparta_drivers::profile::CameraModel {
-    sparta_drivers::profile::CameraModel {
-        fx: 800.0,
-        fy: 800.0,
-        noise_sd: 4.0,
-        ..sparta_drivers::Profile::sparta().camera
-    }
-}
-
-/// A noisy 640 × 480 frame grabbed by the simulator (seed 1, [`vision_camera`]) in a 10 × 8 m
+/// A noisy 640 × 480 frame grabbed by the simulator (seed 1, the vision suite's camera, [`camera_model`]) in a 10 × 8 m
 /// room, of the default landmark 0.1 m in front of a wall, from `distance_m` at aspect `aspect`
 /// (radians, SPEC §4 sign) with the camera looking at the disk centre.
 pub fn landmark_frame(distance_m: f64, aspect: f64) -> image::GrayImage {
@@ -251,7 +242,7 @@ pub fn landmark_frame(distance_m: f64, aspect: f64) -> image::GrayImage {
     let mut world = sparta_drivers::World::room("bench_vision", 10.0, 8.0, start);
     world.landmarks.push(landmark);
     let mut profile = sparta_drivers::Profile::sparta();
-    profile.camera = vision_camera();
+    profile.camera = camera_model();
     let mut sim = sparta_drivers::sim::Sim::new(world, profile, 1);
     sim.grab().unwrap_or_else(|_| unreachable!("the simulated camera always grabs"))
 }
@@ -264,7 +255,7 @@ pub fn meht_frame() -> image::GrayImage {
 /// The tracking benchmark's frame and start: the landmark frontal at 1.5 m, the start 3 px right,
 /// 2 px up and 5 % larger than its projection (f·R/D = 133.3 px at the principal point).
 pub fn track_workload() -> (image::GrayImage, sparta_behaviors::vision::track::Circle) {
-    let c = vision_camera();
+    let c = camera_model();
     let r = c.fx * sparta_drivers::world::LandmarkGeometry::default().primary_radius / 1.5;
     (
         landmark_frame(1.5, 0.0),
@@ -285,7 +276,7 @@ fn single_threaded<T: Send>(f: impl FnOnce() -> T + Send) -> T {
 /// full 640 × 480 [`meht_frame`], single-threaded, and whether it found the landmark.
 pub fn meht_ms(samples: usize) -> (f64, bool) {
     use sparta_behaviors::vision::{LocateOptions, locate};
-    let (image, camera) = (meht_frame(), vision_camera());
+    let (image, camera) = (meht_frame(), camera_model());
     let geometry = sparta_drivers::world::LandmarkGeometry::default();
     let options = LocateOptions::default();
     single_threaded(|| {
@@ -319,7 +310,7 @@ mod tests {
     #[test]
     fn the_tracking_workload_is_tracked_to_its_true_circle() {
         let (image, start) = track_workload();
-        let c = vision_camera();
+        let c = camera_model();
         let got = sparta_behaviors::vision::track::track_circle(&image, &start, &Default::default())
             .expect("the frontal landmark");
         assert!((got.x - c.cx).hypot(got.y - c.cy) < 0.5, "{got:?}");
@@ -332,7 +323,7 @@ mod tests {
         // disk (16 and 34 px, partly overlapping).
         let image = meht_frame();
         assert_eq!(image.dimensions(), (640, 480));
-        let row = vision_camera().cy.round() as u32;
+        let row = camera_model().cy.round() as u32;
         let dark = (0..640).filter(|&x| image.get_pixel(x, row).0[0] < 60).count();
         assert!((80..140).contains(&dark), "{dark} dark pixels on the horizon");
     }

@@ -32,13 +32,9 @@ pub fn rotate_column(camera: &CameraModel, x: f64, turn: f64) -> f64 {
 mod tests {
     use super::*;
 
-    fn cam() -> CameraModel {
-        CameraModel { fx: 800.0, fy: 800.0, ..sparta_drivers::profile::Profile::sparta().camera }
-    }
-
     #[test]
     fn pinhole_by_hand() {
-        let c = cam();
+        let c = sparta_drivers::sim::vision_scenes::camera_model();
         // 1 m to the left at 4 m: 800/4 = 200 px left of the principal point.
         assert_eq!(project(&c, 4.0, 1.0, 0.5), Some((119.5, 139.5)));
         assert_eq!(project(&c, -1.0, 0.0, 0.0), None);

@@ -577,9 +577,7 @@ mod tests {
     use super::*;
     use crate::vision::geometry::{centre_offset_px, projected_width};
 
-    fn camera() -> CameraModel {
-        CameraModel { fx: 800.0, fy: 800.0, ..sparta_drivers::profile::Profile::sparta().camera }
-    }
+    use sparta_drivers::sim::vision_scenes::camera_model as camera;
 
     #[test]
     fn the_exact_projection_on_the_axis_is_eq_5_18_and_5_30() {

@@ -261,7 +261,6 @@ mod tests {
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
     use sparta_drivers::geometry::{P2, Polygon, Shape};
-    use sparta_drivers::profile::Profile;
     use sparta_drivers::sim::camera::{Label, Style, render, render_labeled};
     use sparta_drivers::sim::scene::Scene;
     use sparta_drivers::world::{Landmark, LandmarkGeometry};
@@ -269,9 +268,7 @@ mod tests {
     use super::*;
     use crate::vision::camera::project;
 
-    fn cam() -> CameraModel {
-        CameraModel { fx: 800.0, fy: 800.0, noise_sd: 4.0, ..Profile::sparta().camera }
-    }
+    use sparta_drivers::sim::vision_scenes::camera_model as cam;
 
     fn room() -> Scene {
         room_with(vec![])
