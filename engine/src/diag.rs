@@ -129,6 +129,9 @@ fn byte_offset(text: &str, pos: Pos) -> Option<usize> {
     None
 }
 
+/// Exit code for bad input: an unreadable or invalid file, a bad flag (FORMATS.md).
+pub const BAD_INPUT: u8 = 2;
+
 /// The closest of `candidates` to `word`, if it is close enough to be a likely typo.
 pub fn nearest<'a>(word: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
     candidates

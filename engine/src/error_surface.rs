@@ -13,10 +13,8 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use sparta_behaviors::vision::geometry;
 
+use crate::diag::BAD_INPUT;
 use crate::plot::{Canvas, err, png};
-
-/// Exit code for bad flag values.
-const BAD_INPUT: u8 = 2;
 /// The figure files, in the `--plot` directory.
 const SURFACE_PNG: &str = "aspect_error_surface.png";
 const CENTRE_PNG: &str = "centre_offset.png";

@@ -304,7 +304,7 @@ pub fn overrides_json(overrides: &[(String, Value)]) -> BTreeMap<String, serde_j
 }
 
 /// The median of `values`, `None` when there are none.
-fn median(mut values: Vec<f64>) -> Option<f64> {
+pub(crate) fn median(mut values: Vec<f64>) -> Option<f64> {
     values.sort_by(f64::total_cmp);
     let n = values.len();
     match n {

@@ -8,7 +8,7 @@ use std::time::Instant;
 use clap::{Parser, Subcommand};
 use sparta_behaviors::Status;
 use sparta_drivers::{Clock, SimClock, WallClock};
-use sparta_engine::diag::Diagnostic;
+use sparta_engine::diag::{BAD_INPUT, Diagnostic};
 use sparta_engine::runtime::Mission;
 use sparta_engine::{bench, default_registry, dot, experiment, profile_file, testing, tree, world_file};
 
@@ -428,8 +428,6 @@ fn main() -> ExitCode {
         ),
     }
 }
-
-const BAD_INPUT: u8 = 2;
 
 fn report(diags: &[Diagnostic]) {
     for d in diags {

@@ -13,8 +13,7 @@ use plotters::prelude::*;
 use sparta_behaviors::vision::{self, Detection, LocateOptions, SignFrom, Trace};
 use sparta_drivers::profile::CameraModel;
 
-/// Exit code for bad input (FORMATS.md).
-const BAD_INPUT: u8 = 2;
+use crate::diag::BAD_INPUT;
 
 /// `sparta landmark locate` arguments.
 #[derive(clap::Args, Debug)]

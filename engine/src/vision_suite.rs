@@ -29,6 +29,8 @@ use sparta_drivers::sim::vision_scenes::{
 };
 use sparta_drivers::world::LandmarkGeometry;
 
+use crate::experiment::median;
+
 /// Largest aspect error allowed per occlusion level (percent, degrees).
 pub const MAX_ASPECT_ERR_DEG: [(u32, f64); 4] = [(0, 1.8), (25, 2.1), (50, 3.4), (75, 7.2)];
 /// Every landmark must be found up to this occlusion, percent.
@@ -177,15 +179,6 @@ pub struct SuiteScore {
     pub failures: Vec<Failure>,
     pub locate_median_ms: Option<f64>,
     pub locate_max_ms: Option<f64>,
-}
-
-fn median(mut v: Vec<f64>) -> Option<f64> {
-    if v.is_empty() {
-        return None;
-    }
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    Some(if n % 2 == 1 { v[n / 2] } else { (v[n / 2 - 1] + v[n / 2]) / 2.0 })
 }
 
 fn max(v: &[f64]) -> Option<f64> {
