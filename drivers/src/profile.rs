@@ -322,6 +322,7 @@ impl Profile {
             ("camera.fx", self.camera.fx),
             ("camera.fy", self.camera.fy),
             ("landmark.detect_range_m", self.landmark_range_m),
+            ("landmark.primary_radius_m", self.landmark.primary_radius),
         ];
         for f in FIELDS {
             let v = self.get(f.path).unwrap_or(f64::NAN);

@@ -44,6 +44,14 @@ pub struct LocateArgs {
     pub json: bool,
 }
 
+/// Each diagnostic on its one `path:line:column: message` line; exit 2.
+fn bad_file(diagnostics: &[crate::diag::Diagnostic]) -> ExitCode {
+    for d in diagnostics {
+        let _ = writeln!(std::io::stderr(), "{}", d.headline());
+    }
+    ExitCode::from(BAD_INPUT)
+}
+
 fn fail(message: impl std::fmt::Display) -> ExitCode {
     let _ = writeln!(std::io::stderr(), "{message}");
     ExitCode::from(BAD_INPUT)
@@ -64,25 +72,13 @@ pub fn read_grey(path: &Path) -> Result<GrayImage, String> {
 pub fn locate(args: &LocateArgs) -> ExitCode {
     let camera = match crate::profile_file::load_camera(&args.camera) {
         Ok(c) => c,
-        Err(ds) => {
-            for d in &ds {
-                let _ = writeln!(std::io::stderr(), "{}", d.headline());
-            }
-            return ExitCode::from(BAD_INPUT);
-        }
+        Err(ds) => return bad_file(&ds),
     };
+    // The profile's checks hold the primary radius positive.
     let geometry = match crate::profile_file::load_profile(&args.profile) {
         Ok(p) => p.profile.landmark,
-        Err(ds) => {
-            for d in &ds {
-                let _ = writeln!(std::io::stderr(), "{}", d.headline());
-            }
-            return ExitCode::from(BAD_INPUT);
-        }
+        Err(ds) => return bad_file(&ds),
     };
-    if geometry.primary_radius.is_nan() || geometry.primary_radius <= 0.0 {
-        return fail(format!("{}: `landmark.primary_radius_m` must be > 0", args.profile));
-    }
     let (near, far) = (args.min_distance, args.max_distance);
     if !(near > 0.0 && far > near && far.is_finite()) {
         return fail(format!("--min-distance/--max-distance: need 0 < min < max, not {near} and {far}"));

@@ -296,3 +296,15 @@ fn the_profile_sets_the_landmark_geometry() {
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("no-such-profile"), "{err}");
 }
+
+#[test]
+fn a_profile_with_a_zero_landmark_radius_is_refused_at_its_line() {
+    let (dir, camera) = with_camera("locate-zero-radius");
+    let (image, _) = render_case(&landmark_case());
+    let image = save_grey(&dir, "grey.png", &image);
+    let profile = dir.write("zero.yaml", "name: zero\nlandmark: { primary_radius_m: 0 }\n");
+    let (code, _, err) = locate(&image, &camera, &["--profile", profile.to_str().expect("utf-8 path")]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("zero.yaml:2:") && err.contains("`landmark.primary_radius_m` must be > 0"), "{err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+}
