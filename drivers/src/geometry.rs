@@ -39,6 +39,12 @@ pub struct Hit {
 }
 
 impl Polygon {
+    /// The axis-aligned rectangle from corner `min` to corner `max`, counter-clockwise from
+    /// `min`.
+    pub fn rectangle(min: P2, max: P2) -> Self {
+        Polygon { vertices: vec![min, P2::new(max.x, min.y), max, P2::new(min.x, max.y)] }
+    }
+
     /// The polygon's edges as (start, end) pairs, closing back to the first vertex.
     pub fn edges(&self) -> impl Iterator<Item = (P2, P2)> + '_ {
         let n = self.vertices.len();

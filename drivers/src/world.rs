@@ -175,14 +175,7 @@ impl World {
 
     /// The four walls as a polygon (the bounds rectangle).
     pub fn walls(&self) -> Polygon {
-        Polygon {
-            vertices: vec![
-                self.min,
-                P2::new(self.max.x, self.min.y),
-                self.max,
-                P2::new(self.min.x, self.max.y),
-            ],
-        }
+        Polygon::rectangle(self.min, self.max)
     }
 
     /// The landmark called `id`.

@@ -275,11 +275,7 @@ mod tests {
     }
 
     fn room_with(shapes: Vec<Shape>) -> Scene {
-        let v = |x, y| P2::new(x, y);
-        Scene::from_parts(
-            Polygon { vertices: vec![v(0.0, 0.0), v(10.0, 0.0), v(10.0, 8.0), v(0.0, 8.0)] },
-            shapes,
-        )
+        Scene::from_parts(Polygon::rectangle(P2::new(0.0, 0.0), P2::new(10.0, 8.0)), shapes)
     }
 
     /// A landmark 0.1 m in front of the wall at x = 10, facing into the room (−x).

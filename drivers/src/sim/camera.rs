@@ -531,11 +531,7 @@ mod tests {
     }
 
     fn room(shapes: Vec<Shape>) -> Scene {
-        let v = |x, y| P2::new(x, y);
-        Scene {
-            walls: Polygon { vertices: vec![v(0.0, 0.0), v(10.0, 0.0), v(10.0, 8.0), v(0.0, 8.0)] },
-            shapes,
-        }
+        Scene { walls: Polygon::rectangle(P2::new(0.0, 0.0), P2::new(10.0, 8.0)), shapes }
     }
 
     /// A landmark 0.1 m in front of the right-hand wall, facing into the room.

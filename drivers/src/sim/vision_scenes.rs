@@ -252,11 +252,7 @@ pub fn camera_model() -> CameraModel {
 
 /// The room: back wall at x = 10 m, side walls at y = −2 and y = 10 m.
 pub fn room() -> Scene {
-    let v = P2::new;
-    Scene::from_parts(
-        Polygon { vertices: vec![v(0.0, -2.0), v(10.0, -2.0), v(10.0, 10.0), v(0.0, 10.0)] },
-        vec![],
-    )
+    Scene::from_parts(Polygon::rectangle(P2::new(0.0, -2.0), P2::new(10.0, 10.0)), vec![])
 }
 
 /// A landmark of `geometry` at the spot, flush on the back wall, facing into the room.
