@@ -44,8 +44,6 @@ pub struct Strip {
     pub x: f64,
     /// Its width, pixels.
     pub width: f64,
-    /// Rows in which it was seen whole (dark on both sides).
-    pub rows: usize,
 }
 
 /// The secondary disk as measured.
@@ -167,7 +165,7 @@ pub fn find_strip(image: &GrayImage, e: &Ellipse, lv: &Levels) -> Option<Strip> 
     if whole.len() >= 4 {
         let x = robust_mean(whole.iter().map(|w| w.0).collect(), 1.5)?;
         let width = robust_mean(whole.iter().map(|w| w.1).collect(), 1.5)?;
-        return Some(Strip { x, width, rows: whole.len() });
+        return Some(Strip { x, width });
     }
     // Only clipped rows: the strip's black-side edge and the width a strip has on this disk.
     if clipped.len() >= 6 {
@@ -181,7 +179,7 @@ pub fn find_strip(image: &GrayImage, e: &Ellipse, lv: &Levels) -> Option<Strip> 
         let edges: Vec<f64> = clipped.iter().filter(|c| c.1 == use_left).map(|c| c.0).collect();
         let edge = robust_mean(edges, 1.5)?;
         let x = if use_left { edge + width / 2.0 } else { edge - width / 2.0 };
-        return Some(Strip { x, width, rows: 0 });
+        return Some(Strip { x, width });
     }
     None
 }
@@ -262,8 +260,8 @@ pub fn find_secondary(
     let (lo, hi) =
         samples.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), s| (l.min(s.0), h.max(s.0)));
     // The vertex of the chord parabola, when it is one and the disk's shape.
-    let vertex = (samples.len() >= 3 && hi - lo >= 2.0).then(|| chord_vertex(&samples)).flatten().filter(
-        |&(centre, height, half_width)| {
+    let vertex =
+        (hi - lo >= 2.0).then(|| chord_vertex(&samples)).flatten().filter(|&(centre, height, half_width)| {
             (height - r_px).abs() <= 0.3 * r_px + 1.0
                 && half_width <= 1.3 * r_px + 1.0
                 && half_width >= 0.2 * r_px
@@ -275,17 +273,17 @@ pub fn find_secondary(
                     <= hi
                         + 0.35 * r_px
                         + if hi >= strip_lo - 2.0 && hi <= strip.x { strip.width } else { 0.0 }
-        },
-    );
+        });
     if let Some((centre, ..)) = vertex
         && centre > lo + 1.0
         && centre < hi - 1.0
     {
         return ((centre - strip.x).abs() <= reach + 1.0).then_some(Secondary { x: centre });
     }
-    // With the vertex outside the columns seen, or too few columns for a parabola, the part seen
-    // lies beside the strip or an occluder that hides the rest: on the vertex's side, or else on
-    // the side where the primary disk's black does not follow the last column seen.
+    // With the vertex outside the columns seen, or no parabola of the disk's shape through them,
+    // the part seen lies beside the strip or an occluder that hides the rest: on the vertex's
+    // side, or else on the side where the primary disk's black does not follow the last column
+    // seen.
     let side = match vertex {
         Some((centre, ..)) => {
             if centre >= hi - 1.0 {
@@ -294,7 +292,7 @@ pub fn find_secondary(
                 -1.0
             }
         }
-        None if samples.len() >= 2 => {
+        None => {
             let black_beyond = |x: f64| at(x.round() as i64, y0) < black;
             match (black_beyond(lo - 1.5), black_beyond(hi + 1.5)) {
                 (true, false) => 1.0,
@@ -302,7 +300,6 @@ pub fn find_secondary(
                 _ => return None,
             }
         }
-        None => return None,
     };
     // Seen from one side only (the rest under the strip or an occluder): the vertex is an
     // extrapolation. Take the disk's known shape instead — semi-axes `half_width_px` across and
