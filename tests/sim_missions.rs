@@ -135,6 +135,14 @@ fn driving_into_the_west_wall_fails_and_leaves_the_base_stopped() {
     assert!(report.collisions >= 1, "{report:?}");
     assert!(notes.iter().any(|n| n == "busy: front bumper pressed"), "{notes:?}");
     assert!((report.distance_m - 0.62).abs() < 0.05, "{report:?}");
+    // The summary says what was touched, where, and that the robot drove into it at 0.5 m/s.
+    let c = report.first_contact.clone().expect("a contact in the summary");
+    assert_eq!((c.with, c.index), ("wall", None), "{c:?}");
+    assert!((c.position[0] - 0.38).abs() < 0.01 && (c.position[1] - 1.0).abs() < 0.05, "{c:?}");
+    assert!((c.robot_speed_mps - 0.5).abs() < 0.01, "{c:?}");
+    assert!(c.time_s > 0.0 && c.time_s <= report.sim_time_s, "{c:?}");
+    let json = serde_json::to_value(&report).unwrap();
+    assert_eq!(json["first_contact"]["with"], "wall", "{json}");
 
     // The same drive, but on failure the tree waits 1 s before it fails: the base, stopped by
     // the contact and by the leaf, stays where it touched (true speed 0) for the whole second.

@@ -247,6 +247,8 @@ pub struct Failure {
     /// `failure` or `timeout`.
     pub outcome: &'static str,
     pub reason: Option<String>,
+    /// The run's first contact, if it had one.
+    pub contact: Option<crate::sim_run::ContactReport>,
 }
 
 /// One strategy over all its runs. Medians are `None` only when no run has the value.
@@ -347,7 +349,12 @@ fn summarize_runs(name: &'static str, runs: &[&RunReport], top_speed_mps: f64) -
         failures: runs
             .iter()
             .filter(|r| r.outcome != "success")
-            .map(|r| Failure { seed: r.seed, outcome: r.outcome, reason: r.reason.clone() })
+            .map(|r| Failure {
+                seed: r.seed,
+                outcome: r.outcome,
+                reason: r.reason.clone(),
+                contact: r.first_contact.clone(),
+            })
             .collect(),
     }
 }
@@ -414,8 +421,8 @@ pub fn table(summaries: &[Summary]) -> String {
     aligned(&rows, "lrrrrrrrrrrr")
 }
 
-/// The runs that did not succeed, one line each (strategy, seed, outcome, reason); `None` when
-/// every run succeeded.
+/// The runs that did not succeed, one line each (strategy, seed, outcome, reason, and what a
+/// contact touched); `None` when every run succeeded.
 pub fn failures_text(summaries: &[Summary]) -> Option<String> {
     let rows: Vec<Vec<String>> = summaries
         .iter()
@@ -425,7 +432,10 @@ pub fn failures_text(summaries: &[Summary]) -> Option<String> {
                     s.name.to_owned(),
                     format!("seed {}", f.seed),
                     f.outcome.to_owned(),
-                    f.reason.clone().unwrap_or_default(),
+                    match &f.contact {
+                        Some(c) => format!("{}: {c}", f.reason.as_deref().unwrap_or_default()),
+                        None => f.reason.clone().unwrap_or_default(),
+                    },
                 ]
             })
         })

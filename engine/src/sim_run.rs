@@ -64,6 +64,55 @@ pub struct RunReport {
     /// Whether a `navigate` drive ended in the target zone short of a goal the sensors showed cut
     /// off (the tree's `goal_blocked`), when the tree has that key.
     pub goal_blocked: Option<bool>,
+    /// The first contact event: what the robot touched, where, when and how fast it was going.
+    pub first_contact: Option<ContactReport>,
+}
+
+/// A contact event in the run summary.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct ContactReport {
+    pub time_s: f64,
+    /// The robot's true centre [x, y], metres.
+    pub position: [f64; 2],
+    /// Its true forward speed just before, m/s (0: something reached it standing).
+    pub robot_speed_mps: f64,
+    /// `wall`, `known`, `unknown` or `moving`: the world file's list it is in.
+    pub with: &'static str,
+    /// Its index in that list (none for the wall).
+    pub index: Option<usize>,
+}
+
+impl ContactReport {
+    fn from_contact(c: &sparta_drivers::sim::Contact) -> Self {
+        use sparta_drivers::sim::Touched;
+        let (with, index) = match c.with {
+            Touched::Wall => ("wall", None),
+            Touched::Known(i) => ("known", Some(i)),
+            Touched::Unknown(i) => ("unknown", Some(i)),
+            Touched::Moving(i) => ("moving", Some(i)),
+        };
+        Self {
+            time_s: c.time_s,
+            position: [c.position.x, c.position.y],
+            robot_speed_mps: c.robot_speed_mps,
+            with,
+            index,
+        }
+    }
+}
+
+impl std::fmt::Display for ContactReport {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let what = match self.index {
+            Some(i) => format!("{} obstacle {i}", self.with),
+            None => self.with.to_owned(),
+        };
+        write!(
+            f,
+            "touched {what} at {:.1} s, robot at ({:.2}, {:.2}) going {:.2} m/s",
+            self.time_s, self.position[0], self.position[1], self.robot_speed_mps
+        )
+    }
 }
 
 /// Publish the keys the tick loop provides, where the tree uses them.
@@ -193,6 +242,7 @@ pub fn run(
         top_speed_mps: stats.top_speed_mps,
         collisions: stats.collisions,
         min_clearance_m: stats.min_clearance_m,
+        first_contact: stats.first_contact.as_ref().map(ContactReport::from_contact),
         final_position_error_m: pos_err,
         final_heading_error_deg: head_err,
         calibrations: 0,

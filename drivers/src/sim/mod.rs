@@ -12,4 +12,4 @@ pub mod sonar;
 pub mod vision_scenes;
 
 pub use scene::{Scene, Surface};
-pub use simulator::{CycleUsage, Sim, SimStats};
+pub use simulator::{Contact, CycleUsage, Sim, SimStats, Touched};

@@ -64,12 +64,21 @@ impl Scene {
 
     /// Distance from `p` to the nearest surface (walls included).
     pub fn clearance(&self, p: P2) -> f64 {
+        self.nearest(p).0
+    }
+
+    /// The nearest surface to `p` (walls included) and its distance; on a tie the wall, then
+    /// the first shape.
+    pub fn nearest(&self, p: P2) -> (f64, Surface) {
         let wall = self
             .walls
             .edges()
             .map(|(a, b)| crate::geometry::distance_to_segment(p, a, b))
             .fold(f64::INFINITY, f64::min);
-        self.shapes.iter().map(|s| s.distance(p)).fold(wall, f64::min)
+        self.shapes.iter().enumerate().fold((wall, Surface::Wall), |best, (i, s)| {
+            let d = s.distance(p);
+            if d < best.0 { (d, Surface::Obstacle(i)) } else { best }
+        })
     }
 }
 

@@ -18,7 +18,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use super::kinematics::{self, Motion};
-use super::scene::Scene;
+use super::scene::{Scene, Surface};
 use crate::geometry::{P2, V2, wrap_angle};
 use crate::hal::{
     BumperState, Bumpers, Camera, DriveBase, DriverError, DriverResult, Echo, InfraredArray, OdometryReading,
@@ -43,6 +43,57 @@ pub struct SimStats {
     pub top_speed_mps: f64,
     /// SID cycles ended.
     pub cycles: u64,
+    /// The first contact event, if there was one: what was touched, where and when.
+    pub first_contact: Option<Contact>,
+}
+
+/// One contact event, as the run summary reports it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Contact {
+    /// Mission time, seconds.
+    pub time_s: f64,
+    /// The robot's true centre, metres.
+    pub position: P2,
+    /// The robot's true forward speed just before, m/s (0: something reached a standing robot).
+    pub robot_speed_mps: f64,
+    /// What it touched.
+    pub with: Touched,
+}
+
+/// What a contact touched, by its place in the world file.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Touched {
+    Wall,
+    /// `obstacles[i]`: on the prior map.
+    Known(usize),
+    /// `unknown_obstacles[i]`.
+    Unknown(usize),
+    /// `moving_obstacles[i]`.
+    Moving(usize),
+}
+
+impl Touched {
+    /// What `surface` of a scene made by [`Scene::at`] of `world` is.
+    fn of(surface: Surface, world: &World) -> Self {
+        let (known, unknown) = (world.obstacles.len(), world.unknown_obstacles.len());
+        match surface {
+            Surface::Wall => Touched::Wall,
+            Surface::Obstacle(i) if i < known => Touched::Known(i),
+            Surface::Obstacle(i) if i < known + unknown => Touched::Unknown(i - known),
+            Surface::Obstacle(i) => Touched::Moving(i - known - unknown),
+        }
+    }
+}
+
+impl std::fmt::Display for Touched {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Touched::Wall => write!(f, "the wall"),
+            Touched::Known(i) => write!(f, "obstacle {i} (known)"),
+            Touched::Unknown(i) => write!(f, "unknown obstacle {i}"),
+            Touched::Moving(i) => write!(f, "moving obstacle {i}"),
+        }
+    }
 }
 
 /// Sensor use in the current cycle.
@@ -104,6 +155,7 @@ impl Sim {
                 min_clearance_m: clearance,
                 top_speed_mps: 0.0,
                 cycles: 0,
+                first_contact: None,
             },
             bumpers: BumperState::default(),
             in_contact: false,
@@ -197,12 +249,14 @@ impl Sim {
         let (motion, pose, ds, dth) =
             kinematics::step(&self.profile.drive, self.pose, self.motion, self.command, h);
         let centre = P2::from(pose.translation.vector);
-        let gap = self.scene.clearance(centre) - r;
+        let (distance, surface) = self.scene.nearest(centre);
+        let gap = distance - r;
         if gap < 0.0 {
             // Contact: undo the step, stop, press the bumper on the side of the contact — the half
             // of the disc nearer the surface (a moving obstacle can reach a standing robot from
             // behind, so the direction of motion does not tell).
             let here = P2::from(self.pose.translation.vector);
+            let speed_before = self.motion.v;
             let heading = V2::new(pose.rotation.angle().cos(), pose.rotation.angle().sin());
             let front =
                 self.scene.clearance(centre + heading * r) <= self.scene.clearance(centre - heading * r);
@@ -212,6 +266,14 @@ impl Sim {
             if !self.in_contact {
                 self.stats.collisions += 1;
                 self.in_contact = true;
+                if self.stats.first_contact.is_none() {
+                    self.stats.first_contact = Some(Contact {
+                        time_s: self.t,
+                        position: here,
+                        robot_speed_mps: speed_before,
+                        with: Touched::of(surface, &self.world),
+                    });
+                }
             }
             let now_gap = self.scene.clearance(here) - r;
             self.stats.min_clearance_m = self.stats.min_clearance_m.min(now_gap.min(0.0));
@@ -473,6 +535,10 @@ mod tests {
         assert!(stop_x >= r - 1e-12 && stop_x < r + 0.003 + 1e-9, "{stop_x}");
         assert_eq!(s.bumpers().pressed().unwrap(), BumperState { front: true, back: false });
         assert_eq!(s.stats().min_clearance_m, 0.0);
+        let c = s.stats().first_contact.unwrap();
+        assert_eq!(c.with, Touched::Wall);
+        assert!((c.time_s - s.time()).abs() < 0.1 && (c.position.x - stop_x).abs() < 1e-12, "{c:?}");
+        assert!((c.robot_speed_mps - 0.3).abs() < 1e-9, "driving in at 0.3 m/s: {c:?}");
         // Staying against the wall is still the same contact, and the base stays stopped.
         s.advance(1.0);
         assert_eq!(s.stats().collisions, 1);
@@ -491,6 +557,28 @@ mod tests {
         advance_until(&mut s, 10.0, |s| s.stats().collisions > 1);
         assert_eq!(s.stats().collisions, 2);
         assert!(x(&s) >= r - 1e-12 && x(&s) < r + 0.003 + 1e-9, "{}", x(&s));
+    }
+
+    #[test]
+    fn a_contact_names_what_was_touched_by_its_place_in_the_world_file() {
+        // Known box ahead at x ∈ [6, 7]; unknown box at x ∈ [2, 2.5]: the robot at x = 1 driving
+        // east meets the unknown one first, then (past it, by a walker) nothing else.
+        let mut w = room(10.0, 8.0, 1.0, 4.0, 0.0);
+        w.obstacles.push(Shape::Polygon(Polygon::rectangle(P2::new(6.0, 3.0), P2::new(7.0, 5.0))));
+        w.unknown_obstacles.push(Shape::Polygon(Polygon::rectangle(P2::new(2.0, 3.0), P2::new(2.5, 5.0))));
+        let mut s = sim(w.clone());
+        assert_eq!(s.stats().first_contact, None);
+        s.drive().command(0.3, 0.0).unwrap();
+        advance_until(&mut s, 10.0, |s| s.stats().collisions > 0);
+        assert_eq!(s.stats().first_contact.map(|c| c.with), Some(Touched::Unknown(0)));
+        // Without the unknown box it is the known one.
+        w.unknown_obstacles.clear();
+        let mut s = sim(w);
+        s.drive().command(0.5, 0.0).unwrap();
+        advance_until(&mut s, 20.0, |s| s.stats().collisions > 0);
+        assert_eq!(s.stats().first_contact.map(|c| c.with), Some(Touched::Known(0)));
+        assert_eq!(Touched::Known(0).to_string(), "obstacle 0 (known)");
+        assert_eq!(Touched::Moving(2).to_string(), "moving obstacle 2");
     }
 
     #[test]
@@ -527,6 +615,14 @@ mod tests {
         assert_eq!(s.stats().collisions, 0);
         s.advance(0.1);
         assert_eq!(s.stats().collisions, 1, "contact at t = 4.74 s");
+        let c = s.stats().first_contact.unwrap();
+        assert_eq!(c.with, Touched::Moving(0));
+        assert_eq!(
+            (c.position, c.robot_speed_mps),
+            (P2::new(3.0, 4.0), 0.0),
+            "it walked into a standing robot"
+        );
+        assert!((c.time_s - 4.74).abs() < 0.01, "{c:?}");
         assert_eq!(s.bumpers().pressed().unwrap(), BumperState { front: true, back: false });
         // Still overlapping until 5.68 s: one event; the robot is not pushed.
         s.advance(0.8);
