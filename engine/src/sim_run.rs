@@ -84,19 +84,12 @@ pub struct ContactReport {
 
 impl ContactReport {
     fn from_contact(c: &sparta_drivers::sim::Contact) -> Self {
-        use sparta_drivers::sim::Touched;
-        let (with, index) = match c.with {
-            Touched::Wall => ("wall", None),
-            Touched::Known(i) => ("known", Some(i)),
-            Touched::Unknown(i) => ("unknown", Some(i)),
-            Touched::Moving(i) => ("moving", Some(i)),
-        };
         Self {
             time_s: c.time_s,
             position: [c.position.x, c.position.y],
             robot_speed_mps: c.robot_speed_mps,
-            with,
-            index,
+            with: c.with.list(),
+            index: c.with.index(),
         }
     }
 }
@@ -252,4 +245,30 @@ pub fn run(
         reason,
         goal_blocked,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use sparta_drivers::geometry::P2;
+    use sparta_drivers::sim::{Contact, Touched};
+
+    #[test]
+    fn a_contact_reads_as_the_world_files_list_and_index() {
+        let c = Contact {
+            time_s: 26.44,
+            position: P2::new(10.341, 5.56),
+            robot_speed_mps: 0.27,
+            with: Touched::Moving(0),
+        };
+        let r = ContactReport::from_contact(&c);
+        assert_eq!((r.with, r.index), ("moving", Some(0)));
+        assert_eq!(
+            r.to_string(),
+            "touched moving obstacle 0 at 26.4 s, robot at (10.34, 5.56) going 0.27 m/s"
+        );
+        let wall = ContactReport::from_contact(&Contact { with: Touched::Wall, ..c });
+        assert_eq!((wall.with, wall.index), ("wall", None));
+        assert!(wall.to_string().starts_with("touched wall at 26.4 s"), "{wall}");
+    }
 }

@@ -85,13 +85,22 @@ impl Touched {
     }
 }
 
-impl std::fmt::Display for Touched {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+impl Touched {
+    /// The world file's list it is in: `wall`, `known`, `unknown` or `moving`.
+    pub fn list(&self) -> &'static str {
         match self {
-            Touched::Wall => write!(f, "the wall"),
-            Touched::Known(i) => write!(f, "obstacle {i} (known)"),
-            Touched::Unknown(i) => write!(f, "unknown obstacle {i}"),
-            Touched::Moving(i) => write!(f, "moving obstacle {i}"),
+            Touched::Wall => "wall",
+            Touched::Known(_) => "known",
+            Touched::Unknown(_) => "unknown",
+            Touched::Moving(_) => "moving",
+        }
+    }
+
+    /// Its index in that list (none for the wall).
+    pub fn index(&self) -> Option<usize> {
+        match *self {
+            Touched::Wall => None,
+            Touched::Known(i) | Touched::Unknown(i) | Touched::Moving(i) => Some(i),
         }
     }
 }
@@ -577,8 +586,9 @@ mod tests {
         s.drive().command(0.5, 0.0).unwrap();
         advance_until(&mut s, 20.0, |s| s.stats().collisions > 0);
         assert_eq!(s.stats().first_contact.map(|c| c.with), Some(Touched::Known(0)));
-        assert_eq!(Touched::Known(0).to_string(), "obstacle 0 (known)");
-        assert_eq!(Touched::Moving(2).to_string(), "moving obstacle 2");
+        assert_eq!((Touched::Known(0).list(), Touched::Known(0).index()), ("known", Some(0)));
+        assert_eq!((Touched::Moving(2).list(), Touched::Moving(2).index()), ("moving", Some(2)));
+        assert_eq!((Touched::Wall.list(), Touched::Wall.index()), ("wall", None));
     }
 
     #[test]
