@@ -91,6 +91,8 @@ fn the_square_with_perfect_odometry_drives_exactly_four_sides() {
     // measures 3.529608: each side stops at 0.802398 m and brakes 0.080004 m.)
     // The braking's last physics step overestimates by at most ½ (1 m/s² × 6 ms) × 6 ms = 18 µm.
     let most = 3.52 + 4.0 * (0.0024 + 18e-6);
+    // The estimate is the truth (to the rounding of two integrations of the same steps: 38 nm).
+    assert!(r.max_pose_error_m < 1e-6, "{}", r.max_pose_error_m);
     assert!(r.distance_m >= 3.52 - 1e-9 && r.distance_m < most, "{}", r.distance_m);
     // The first side runs east along y = 1 and the second north along x ≈ 1.88, beside box A
     // (x ≥ 2.5): the closest approach is 2.5 − 1.88 − 0.38 ≈ 0.24 m.
@@ -328,8 +330,13 @@ fn without_localize_dead_reckoning_alone_misses_the_dock() {
             r.final_position_error_m.unwrap()
         })
         .collect();
-    let with = adaptive("worlds/workspace_1.yaml", 0, vec![]).final_position_error_m.unwrap();
+    let localized = adaptive("worlds/workspace_1.yaml", 0, vec![]);
+    let with = localized.final_position_error_m.unwrap();
     assert!(errors.iter().any(|e| *e > 3.0 * with.max(0.05)), "raw {errors:?} vs localized {with:.3}");
+    // On the way, too: the estimate strays from the truth (15 % odometry error) but `localize`
+    // keeps it within tens of centimetres.
+    let strayed = localized.max_pose_error_m;
+    assert!(strayed > 0.01 && strayed < 0.5, "largest pose-estimate error {strayed:.3} m");
 }
 
 #[test]

@@ -273,6 +273,10 @@ pub struct Summary {
     pub median_time_s: Option<f64>,
     /// The median distance of the final true position from the docking pose, metres.
     pub median_final_position_error_m: Option<f64>,
+    /// The median over runs of each run's largest pose-estimate error, metres.
+    pub median_max_pose_error_m: Option<f64>,
+    /// The largest pose-estimate error of any run, metres.
+    pub max_pose_error_m: Option<f64>,
     pub failures: Vec<Failure>,
 }
 
@@ -346,6 +350,8 @@ fn summarize_runs(name: &'static str, runs: &[&RunReport], top_speed_mps: f64) -
             .flatten(),
         median_time_s: each(|r| r.sim_time_s),
         median_final_position_error_m: median(runs.iter().filter_map(|r| r.final_position_error_m).collect()),
+        median_max_pose_error_m: each(|r| r.max_pose_error_m),
+        max_pose_error_m: runs.iter().map(|r| r.max_pose_error_m).max_by(f64::total_cmp),
         failures: runs
             .iter()
             .filter(|r| r.outcome != "success")
@@ -400,6 +406,8 @@ pub fn table(summaries: &[Summary]) -> String {
         "v/v_top",
         "med time s",
         "med dock err m",
+        "med pose err m",
+        "max pose err m",
     ];
     let mut rows = vec![header.iter().map(|h| (*h).to_owned()).collect::<Vec<_>>()];
     rows.extend(summaries.iter().map(|s| {
@@ -416,9 +424,11 @@ pub fn table(summaries: &[Summary]) -> String {
             fixed(s.median_speed_ratio, 3),
             fixed(s.median_time_s, 1),
             fixed(s.median_final_position_error_m, 2),
+            fixed(s.median_max_pose_error_m, 2),
+            fixed(s.max_pose_error_m, 2),
         ]
     }));
-    aligned(&rows, "lrrrrrrrrrrr")
+    aligned(&rows, "lrrrrrrrrrrrrr")
 }
 
 /// The runs that did not succeed, one line each (strategy, seed, outcome, reason, and what a

@@ -53,6 +53,9 @@ pub struct RunReport {
     /// facing it); `None` without a mission.
     pub final_position_error_m: Option<f64>,
     pub final_heading_error_deg: Option<f64>,
+    /// The largest distance between the pose estimate the tree navigates by (dead reckoning as
+    /// `localize` corrects it) and the true pose at any tick, metres.
+    pub max_pose_error_m: f64,
     pub calibrations: u32,
     pub wall_time_s: f64,
     pub seed: u64,
@@ -172,10 +175,12 @@ pub fn run(
     mission.shared_mut().prior = Some(PriorMap::from_world(&world));
     let mut sim = Sim::new(world, profile, opts.seed);
     let mut dt = 0.0;
+    let mut max_pose_error_m: f64 = 0.0;
     let status = loop {
         let now = sim.time();
         publish(&mut mission, &mut sim, now, dt);
         let status = mission.tick_on(dt, Some(&mut sim));
+        max_pose_error_m = max_pose_error_m.max(pose_error(&mission, &sim));
         on_tick(&mission, &sim);
         if status.is_done() {
             break status;
@@ -238,6 +243,7 @@ pub fn run(
         first_contact: stats.first_contact.as_ref().map(ContactReport::from_contact),
         final_position_error_m: pos_err,
         final_heading_error_deg: head_err,
+        max_pose_error_m,
         calibrations: 0,
         wall_time_s: wall.elapsed().as_secs_f64(),
         seed: opts.seed,
@@ -245,6 +251,12 @@ pub fn run(
         reason,
         goal_blocked,
     })
+}
+
+/// How far the pose estimate the tree navigates by is from the truth, metres.
+fn pose_error(mission: &Mission, sim: &Sim) -> f64 {
+    let estimate = mission.shared().pose(&sim.estimated_pose());
+    (estimate.translation.vector - sim.true_pose().translation.vector).norm()
 }
 
 #[cfg(test)]

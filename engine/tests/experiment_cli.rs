@@ -47,6 +47,8 @@ fn three_strategies_on_two_seeds_with_plots() {
         assert!((num("median_speed_ratio") * top - num("median_mean_speed_mps")).abs() < 1e-9, "{s}");
         assert!(num("median_time_s") > 0.0 && num("median_time_s") <= 300.0, "{s}");
         assert!((0.0..15.0).contains(&num("median_final_position_error_m")), "{s}");
+        let (med, max) = (num("median_max_pose_error_m"), num("max_pose_error_m"));
+        assert!(0.0 < med && med <= max && max < 15.0, "{s}");
     }
     assert!(err.contains("fixed-richest"), "the table goes to stderr: {err}");
     non_empty_png(&plots.join("trajectory.png"));
