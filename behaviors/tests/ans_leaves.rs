@@ -533,19 +533,22 @@ fn localize_pulls_a_displaced_estimate_back_onto_the_walls() {
 
 #[test]
 fn localize_does_not_claim_more_certainty_than_a_cycle_of_readings_gives() {
-    // The drive above. While only the side walls are in range they fix y and the heading, not
-    // x: σ grows with the scale error's share of the distance driven. It drops sharply once, when
-    // the end wall comes within the sonar's 3.4 m and more readings match (cycle 21: 5 → 8
-    // readings, σ 0.090 → 0.022 m), and otherwise changes little from one cycle to the next.
+    // The drive above. σ may drop sharply (halve in one cycle) only when more surfaces match
+    // (at least two more readings than the cycle before: the end wall coming within the sonar's
+    // 3.4 m); otherwise it changes little from one cycle to the next. With the default 3.5σ gate
+    // the end wall matches from cycle 5 (3 → 4 → 7 readings) and σ stays within 5–19 mm; with
+    // 2.5σ it matched only at cycle 21, after σ had grown to 0.09 m, and dropped 4× there.
     // (Sonar 3 (135°) grazing the pillar's corner (3.4, 3.2) once made σ drop 9× for one cycle:
     // its predicted range jumped 1.26 → 2.21 m within the ±1 cm finite-difference step, which the
     // filter took for a far sharper measurement. Such a beam is not used.)
     let cycles = Localizing::new().cycles(40, 0.3);
-    let drops: Vec<usize> =
-        cycles.windows(2).enumerate().filter(|(_, w)| w[1].1 < 0.5 * w[0].1).map(|(t, _)| t + 1).collect();
-    assert_eq!(drops.len(), 1, "sharp drops at cycles {drops:?}: {cycles:?}");
-    let t = drops[0];
-    assert!(cycles[t].0 >= cycles[t - 1].0 + 2, "cycle {t}: no new surface matched: {cycles:?}");
+    for (t, w) in cycles.windows(2).enumerate() {
+        if w[1].1 < 0.5 * w[0].1 {
+            assert!(w[1].0 >= w[0].0 + 2, "cycle {}: σ halved, no new surface matched: {cycles:?}", t + 1);
+        }
+    }
+    let most = cycles.iter().map(|c| c.1).fold(0.0, f64::max);
+    assert!(most < 0.03, "σ grew to {most:.3} m between matches: {cycles:?}");
 }
 
 #[test]

@@ -29,7 +29,7 @@ pub fn specs() -> Vec<LeafSpec> {
                 dir: ParamDir::In,
                 ty: ValueType::Float,
                 unit: "σ",
-                default: Some(Literal::Float(2.5)),
+                default: Some(Literal::Float(3.5)),
                 doc: "largest innovation of a matching reading",
             }]
         },

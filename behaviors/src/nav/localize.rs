@@ -286,6 +286,27 @@ mod tests {
     }
 
     #[test]
+    fn a_filter_three_sigma_off_recovers_only_with_a_gate_wider_than_that() {
+        // Believed 0.3 m east of the truth with σ = 0.1 m per axis: each reading's innovation is
+        // about 3σ of its own on the beams that look east or west, so a 2.5σ gate rejects those
+        // (only the north and south walls, which say nothing about x, match) and the error stays
+        // — what a stretch of odometry noise beyond the model does on the 15–18 % worlds —
+        // while the leaf's 3.5σ default lets the east and west walls pull it back.
+        let (scene, p) = room();
+        let truth = Isometry2::new(nalgebra::Vector2::new(3.0, 2.0), 0.0);
+        let belief = Isometry2::new(nalgebra::Vector2::new(3.3, 2.0), 0.0);
+        let rs = readings(&scene, &p, &truth, &belief);
+        let run = |gate: f64| {
+            let mut f = filter_with(&p, 0.01, 1e-4);
+            f.gate_sigmas = gate;
+            f.update(&scene, &p, &rs, P2::new(3.3, 2.0)).map_or(3.3, |c| (c.delta * belief).translation.x)
+        };
+        let (narrow, wide) = (run(2.5), run(3.5));
+        assert!((narrow - 3.3).abs() < 0.01, "2.5σ: stays at x = {narrow:.3}");
+        assert!((wide - 3.0).abs() < 0.05, "3.5σ: pulled back to x = {wide:.3}");
+    }
+
+    #[test]
     fn a_certain_filter_does_not_move_and_outliers_are_rejected() {
         let (scene, p) = room();
         let truth = Isometry2::new(nalgebra::Vector2::new(3.0, 2.0), 0.4);
