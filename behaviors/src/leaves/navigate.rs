@@ -3,14 +3,16 @@
 //! prior map, inflated by the robot's radius) and follows the path by pure pursuit at the speed
 //! the tree gives it; at the goal it turns to the goal heading.
 //!
-//! **People and other things that move.** Echoes nothing settled explains are kept a wider berth
-//! (within the sensing horizon); tracked walkers also have their lane made costly, so the path
-//! crosses it rather than follows it, and one met head-on is passed on the right. Without a path,
-//! the robot waits beside a walker's lane rather than in it, and with a walker near it steps out
-//! of the way — never towards a walker. Every command is last checked against the walkers'
-//! predicted positions ([`Guard`]: a small dynamic window): one that would let a walker come
-//! within the robot's radius + 0.15 m in the next 2 s — closing from behind, or arriving as the
-//! robot cuts across its lane — is swapped for the nearest one that would not. The route it
+//! **People and other things that move.** Echoes nothing settled explains are tracked; where
+//! tracked walkers will be over the next 2 s is kept a wider berth (within the sensing horizon),
+//! and their lane is made costly, so the path crosses it rather than follows it, and one met
+//! head-on is passed on the right. Without a path, the robot waits beside a walker's lane rather
+//! than in it, and with a walker near it steps out of the way — never towards a walker. Every
+//! command is last checked against the walkers' predicted positions ([`Guard`]: a small dynamic
+//! window): one that would let a walker come within the robot's radius + 0.15 m in the next 2 s
+//! — closing from behind, or arriving as the robot cuts across its lane; a walker heard at range
+//! d may be d·tan(ω/2) across the beam from where it is tracked — is swapped for the nearest one
+//! that would not. The route it
 //! follows is kept while it stays free and within 25 % of the cost of a fresh plan, so it does
 //! not flip between two ways round.
 //!
@@ -103,7 +105,8 @@ pub fn specs() -> Vec<LeafSpec> {
               profile's top speed, slowing for turns and to stop at the goal. Walkers it tracks \
               get their lane avoided (passed on the right when met head-on) and room made for \
               them when near; a command that would let one within the robot's radius + 0.15 m \
-              in the next 2 s is swapped for the nearest that would not. Within `tolerance_m` it turns \
+              in the next 2 s (allowing that it may be anywhere across the beam that heard it) \
+              is swapped for the nearest that would not. Within `tolerance_m` it turns \
               to the goal heading and succeeds. A goal the sensors show cut off, within \
               `zone_sigmas` σ of the pose estimate's uncertainty, ends the drive there: success with \
               `goal_blocked`. Fails when no path opens for `patience_s`, without a map, or if the \
@@ -371,10 +374,10 @@ impl Leaf for Navigate {
         // Within the horizon only, as for what is sensed: farther off, an echo arc is too wide to
         // say where across the way something walks, and it will be sensed again nearer.
         let near = |m: &P2| (m - here).norm() <= horizon;
+        // The echoes themselves are in the navigation map already, on the beam's axis; their
+        // arcs are not kept away from as a whole — at 2 m an arc is 0.9 m wide and one heard
+        // across a corridor closes it. Where across its beam a walker is, the guard allows for.
         for m in self.tracker.predicted(ctx.now, PREDICT_S, PREDICT_STEP_S).into_iter().filter(near) {
-            cost.keep_away(m, extra);
-        }
-        for m in ctx.shared.movers().filter(near) {
             cost.keep_away(m, extra);
         }
         let walkers = self.tracker.walkers(ctx.now);
@@ -388,6 +391,7 @@ impl Leaf for Navigate {
                 decel: profile.drive.max_decel_mps2,
                 top_speed: p.speed.max(GUARD_MIN_TOP_MPS).min(profile.drive.top_speed_mps),
                 max_omega: profile.drive.max_omega_radps,
+                spread: profile.sonar.beam_half_angle.tan(),
             },
             pose,
         ));

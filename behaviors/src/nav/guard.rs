@@ -8,7 +8,12 @@
 //! again), then braked at the profile's deceleration to a stand, and the robot is held there to
 //! [`HORIZON_S`]. It is safe when it keeps [`Guard::keep`] from every walker over that time — or,
 //! with a walker nearer than that already, no less than it has now — and keeps its distance
-//! from what stands still ([`Guard::static_ok`]). An unsafe command is replaced by the safe
+//! from what stands still ([`Guard::static_ok`]). A walker's distance is counted from where it
+//! may be, not only from where it is tracked: sonar hears a range sharply but not where across
+//! its beam the echo came from, so a walker `d` away is taken to be up to
+//! [`Guard::spread`]·`d` nearer (tan 12.5° ≈ 0.22 m at 1 m on SPARTA). Without that, a walker
+//! at the edge of a rear beam, tracked on the beam's axis 0.3 m from where it walks, was let
+//! walk into a robot that stood aside too little. An unsafe command is replaced by the safe
 //! candidate nearest it; with none safe, by the one that keeps farthest from the walkers.
 
 use nalgebra::Isometry2;
@@ -49,6 +54,10 @@ pub struct Guard {
     pub top_speed: f64,
     /// The fastest candidate turn rate, rad/s.
     pub max_omega: f64,
+    /// How uncertain a walker's tracked point is across the beam that heard it, metres per
+    /// metre of range (the tangent of the sonar's half-angle): a walker `d` away may be this
+    /// times `d` nearer to any point than where it is tracked.
+    pub spread: f64,
 }
 
 /// How a rollout went.
@@ -72,10 +81,11 @@ impl Guard {
         if !self.active(here) {
             return (v, omega);
         }
-        let now = self.walker_distance(here, 0.0);
+        let spread: Vec<f64> = self.walkers.iter().map(|(at, _)| self.spread * (at - here).norm()).collect();
+        let now = self.walker_distance(here, 0.0, &spread);
         let needed = self.keep.min(now - 0.05);
         let safe = |r: &Rollout| r.static_ok && r.walker_m >= needed;
-        if safe(&self.rollout(pose, v, omega)) {
+        if safe(&self.rollout(pose, v, omega, &spread)) {
             return (v, omega);
         }
         let top = self.top_speed;
@@ -83,7 +93,7 @@ impl Guard {
             .iter()
             .map(|s| s.clamp(-top, top))
             .flat_map(|s| TURNS.iter().map(move |t| (s, t * self.max_omega)).chain([(s, omega)]))
-            .map(|(s, w)| ((s, w), self.rollout(pose, s, w)));
+            .map(|(s, w)| ((s, w), self.rollout(pose, s, w, &spread)));
         let mut nearest: Option<(f64, (f64, f64))> = None;
         let mut farthest: Option<(f64, (f64, f64))> = None;
         for (c, r) in candidates {
@@ -100,9 +110,13 @@ impl Guard {
         nearest.or(farthest).map_or((0.0, 0.0), |(_, c)| c)
     }
 
-    /// The least distance from `p` to a walker at time `t` from now.
-    fn walker_distance(&self, p: P2, t: f64) -> f64 {
-        self.walkers.iter().map(|(at, vel)| (at + vel * t - p).norm()).fold(f64::INFINITY, f64::min)
+    /// The least distance from `p` to a walker at time `t` from now, each brought `spread` nearer.
+    fn walker_distance(&self, p: P2, t: f64, spread: &[f64]) -> f64 {
+        self.walkers
+            .iter()
+            .zip(spread)
+            .map(|((at, vel), u)| (at + vel * t - p).norm() - u)
+            .fold(f64::INFINITY, f64::min)
     }
 
     /// The clearance from what stands still at `p` (0 off the grid).
@@ -111,12 +125,12 @@ impl Guard {
     }
 
     /// Drive (`v`, `omega`) for [`REACT_S`], brake to a stand, hold to [`HORIZON_S`].
-    fn rollout(&self, pose: &Isometry2<f64>, v: f64, omega: f64) -> Rollout {
+    fn rollout(&self, pose: &Isometry2<f64>, v: f64, omega: f64, spread: &[f64]) -> Rollout {
         let (mut x, mut y, mut th) = (pose.translation.x, pose.translation.y, pose.rotation.angle());
         let start = self.clearance_at(P2::new(x, y));
         let floor = start.min(self.robot_radius + STATIC_MARGIN_M) - 0.02;
         let mut speed = v;
-        let mut out = Rollout { walker_m: self.walker_distance(P2::new(x, y), 0.0), static_ok: true };
+        let mut out = Rollout { walker_m: self.walker_distance(P2::new(x, y), 0.0, spread), static_ok: true };
         let steps = (HORIZON_S / STEP_S).round() as usize;
         for n in 1..=steps {
             let t = n as f64 * STEP_S;
@@ -132,7 +146,7 @@ impl Guard {
             if speed != 0.0 && self.clearance_at(p) < floor {
                 out.static_ok = false;
             }
-            out.walker_m = out.walker_m.min(self.walker_distance(p, t));
+            out.walker_m = out.walker_m.min(self.walker_distance(p, t, spread));
         }
         out
     }
@@ -156,6 +170,7 @@ mod tests {
             decel: 1.0,
             top_speed: 0.85,
             max_omega: 1.57,
+            spread: 0.0,
         }
     }
 
@@ -184,7 +199,7 @@ mod tests {
         let start = pose(2.5, 3.0, 90.0);
         let (v, omega) = gd.filter(&start, 0.0, 0.0);
         assert_ne!((v, omega), (0.0, 0.0));
-        let r = gd.rollout(&start, v, omega);
+        let r = gd.rollout(&start, v, omega, &[0.0]);
         assert!(r.static_ok && r.walker_m >= 0.53, "{r:?} for ({v}, {omega})");
     }
 
@@ -195,9 +210,28 @@ mod tests {
         let w = [(P2::new(1.6, 3.0), V2::new(0.4, 0.0))];
         let gd = guard(&w, &f);
         let start = pose(2.5, 3.0, 0.0);
-        assert!(gd.rollout(&start, 0.15, 0.0).walker_m < 0.53, "the creep would be caught up");
+        assert!(gd.rollout(&start, 0.15, 0.0, &[0.0]).walker_m < 0.53, "the creep would be caught up");
         let (v, omega) = gd.filter(&start, 0.15, 0.0);
-        let r = gd.rollout(&start, v, omega);
+        let r = gd.rollout(&start, v, omega, &[0.0]);
+        assert!(r.static_ok && r.walker_m >= 0.53, "{r:?} for ({v}, {omega})");
+    }
+
+    #[test]
+    fn a_walker_may_be_anywhere_across_the_beam_that_heard_it() {
+        let f = floor();
+        // Tracked 0.6 m behind a standing robot and 0.6 m to the side of its line (0.85 m away),
+        // walking north past it at 0.3 m/s: in 2 s it comes level, 0.6 m from the robot's centre,
+        // 0.07 m beyond the 0.53 m kept. Heard by a beam of half-angle 12.5°, it may be
+        // 0.85 m · tan 12.5° = 0.19 m nearer — 0.41 m: not safe.
+        let w = [(P2::new(3.6, 2.4), V2::new(0.0, 0.3))];
+        let start = pose(3.0, 3.0, 90.0);
+        let sure = guard(&w, &f);
+        assert_eq!(sure.filter(&start, 0.0, 0.0), (0.0, 0.0), "passes clear of the tracked point");
+        let unsure = Guard { spread: 12.5f64.to_radians().tan(), ..sure };
+        let (v, omega) = unsure.filter(&start, 0.0, 0.0);
+        assert_ne!((v, omega), (0.0, 0.0), "may pass within reach: the guard moves the robot");
+        let spread = [unsure.spread * (w[0].0 - P2::new(3.0, 3.0)).norm()];
+        let r = unsure.rollout(&start, v, omega, &spread);
         assert!(r.static_ok && r.walker_m >= 0.53, "{r:?} for ({v}, {omega})");
     }
 
@@ -210,6 +244,6 @@ mod tests {
         let gd = guard(&w, &f);
         let start = pose(0.55, 3.0, 180.0);
         let (v, omega) = gd.filter(&start, 0.0, 0.0);
-        assert!(gd.rollout(&start, v, omega).static_ok, "({v}, {omega})");
+        assert!(gd.rollout(&start, v, omega, &[0.0]).static_ok, "({v}, {omega})");
     }
 }
