@@ -53,6 +53,11 @@ impl Strategy {
         }
     }
 
+    /// The strategy called `name` in tables and JSON.
+    pub fn from_name(name: &str) -> Option<Strategy> {
+        Strategy::ALL.into_iter().find(|s| s.name() == name)
+    }
+
     /// The initial blackboard values that select this strategy.
     pub fn overrides(self) -> Vec<(String, Value)> {
         let level = match self {
@@ -67,6 +72,9 @@ impl Strategy {
 /// Which runs to make.
 #[derive(Debug, Clone)]
 pub struct Plan {
+    /// The strategies to run, in [`Strategy::ALL`] order (all three unless `--strategy` narrows
+    /// them).
+    pub strategies: Vec<Strategy>,
     /// The first seed; the runs use `first_seed .. first_seed + seeds`.
     pub first_seed: u64,
     /// Runs per strategy (at least one).
@@ -198,7 +206,7 @@ pub fn check_tree(
 }
 
 /// Run every strategy on every seed of `plan`, in parallel, calling `done` after each run.
-/// Returns the trials strategy by strategy (in [`Strategy::ALL`] order), seeds ascending.
+/// Returns the trials strategy by strategy (in the plan's order), seeds ascending.
 pub fn run_trials(
     program: &Arc<Program>,
     world: &World,
@@ -208,7 +216,7 @@ pub fn run_trials(
 ) -> Result<Vec<Trial>, String> {
     let seeds = plan.first_seed..plan.first_seed + plan.seeds;
     let jobs: Vec<(Strategy, u64)> =
-        Strategy::ALL.iter().flat_map(|&s| seeds.clone().map(move |seed| (s, seed))).collect();
+        plan.strategies.iter().flat_map(|&s| seeds.clone().map(move |seed| (s, seed))).collect();
     jobs.into_par_iter()
         .map(|(strategy, seed)| {
             let traced = plan.trace_first_seed && seed == plan.first_seed;
@@ -320,10 +328,12 @@ pub(crate) fn median(mut values: Vec<f64>) -> Option<f64> {
     }
 }
 
-/// Summarize each strategy's trials; `top_speed_mps` is the reference of the speed ratio.
+/// Summarize each strategy's trials (the strategies that have any, in [`Strategy::ALL`] order);
+/// `top_speed_mps` is the reference of the speed ratio.
 pub fn summarize(trials: &[Trial], top_speed_mps: f64) -> Vec<Summary> {
     Strategy::ALL
         .iter()
+        .filter(|&&s| trials.iter().any(|t| t.strategy == s))
         .map(|&s| {
             let runs: Vec<&RunReport> =
                 trials.iter().filter(|t| t.strategy == s).map(|t| &t.report).collect();

@@ -203,6 +203,10 @@ struct AnsArgs {
     /// must fit the key's type in the tree; `fixed_level` belongs to the strategies.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
+    /// Run only this strategy (repeatable): `ans`, `fixed-minimal` or `fixed-richest`. All three
+    /// without it.
+    #[arg(long = "strategy", value_name = "NAME")]
+    strategy: Vec<String>,
     /// Draw trajectory.png and speed_wodf.png (fig. 4.3) of the first seed into this directory.
     #[arg(long, value_name = "DIR")]
     plot: Option<PathBuf>,
@@ -1143,7 +1147,22 @@ fn ans_plan(a: &AnsArgs) -> Result<experiment::Plan, String> {
         return Err("--max-time must be a positive number of seconds".into());
     }
     let overrides = a.set.iter().map(|s| experiment::parse_override(s)).collect::<Result<_, _>>()?;
+    let mut strategies = Vec::new();
+    for name in &a.strategy {
+        let s = experiment::Strategy::from_name(name).ok_or_else(|| {
+            format!("--strategy `{name}`: expected `ans`, `fixed-minimal` or `fixed-richest`")
+        })?;
+        if strategies.contains(&s) {
+            return Err(format!("--strategy {name}: given more than once"));
+        }
+        strategies.push(s);
+    }
+    if strategies.is_empty() {
+        strategies = experiment::Strategy::ALL.to_vec();
+    }
+    strategies.sort_by_key(|s| experiment::Strategy::ALL.iter().position(|a| a == s));
     Ok(experiment::Plan {
+        strategies,
         first_seed: a.first_seed,
         seeds: a.seeds,
         max_time_s: a.max_time,
@@ -1193,7 +1212,7 @@ fn experiment_ans(a: &AnsArgs) -> ExitCode {
         return ExitCode::from(BAD_INPUT);
     }
     let wall = Instant::now();
-    let bar = progress(plan.seeds * experiment::Strategy::ALL.len() as u64);
+    let bar = progress(plan.seeds * plan.strategies.len() as u64);
     let trials = experiment::run_trials(&program, &loaded.world, &loaded.profile, &plan, || bar.inc(1));
     bar.finish_and_clear();
     let trials = match trials {

@@ -126,3 +126,44 @@ fn set_overrides_appear_in_the_json() {
     let v: serde_json::Value = serde_json::from_str(out.trim()).expect("one JSON object on stdout");
     assert_eq!(v["overrides"], serde_json::json!({ "switching_rule": "delta", "clear_speed_mps": 1.0 }));
 }
+
+#[test]
+fn strategy_narrows_the_runs_to_the_ones_named() {
+    let (code, out, err) = sparta(&[
+        "experiment",
+        "ans",
+        "--world",
+        "worlds/workspace_1.yaml",
+        "--seeds",
+        "1",
+        "--max-time",
+        "5",
+        "--json",
+        "--strategy",
+        "fixed-richest",
+        "--strategy",
+        "ans",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).expect("one JSON object on stdout");
+    let names: Vec<&str> =
+        v["strategies"].as_array().unwrap().iter().map(|s| s["name"].as_str().unwrap()).collect();
+    assert_eq!(names, ["ans", "fixed-richest"], "in the report's order");
+    assert!(err.contains("2 runs in"), "one seed each: {err}");
+    for (bad, says) in [("ANS", "expected `ans`"), ("ans", "more than once")] {
+        let (code, out, err) = sparta(&[
+            "experiment",
+            "ans",
+            "--world",
+            "worlds/workspace_1.yaml",
+            "--seeds",
+            "1",
+            "--strategy",
+            "ans",
+            "--strategy",
+            bad,
+        ]);
+        assert_eq!(code, 2, "--strategy {bad}: {err}");
+        assert!(out.is_empty() && err.contains(says), "--strategy {bad}: {err}");
+    }
+}
