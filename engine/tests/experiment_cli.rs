@@ -11,6 +11,13 @@ fn non_empty_png(path: &Path) {
     assert!(bytes.len() > 1000 && bytes.starts_with(b"\x89PNG"), "{} is not a drawn PNG", path.display());
 }
 
+/// `sparta experiment ans` on workspace_1 for one seed, with `extra` flags.
+fn one_seed(extra: &[&str]) -> (i32, String, String) {
+    let mut args = vec!["experiment", "ans", "--world", "worlds/workspace_1.yaml", "--seeds", "1"];
+    args.extend_from_slice(extra);
+    sparta(&args)
+}
+
 #[test]
 fn three_strategies_on_two_seeds_with_plots() {
     let dir = TempDir::new("experiment");
@@ -89,9 +96,7 @@ fn a_tree_without_fixed_level_is_bad_input() {
 
 #[test]
 fn a_bad_set_is_bad_input_before_anything_runs() {
-    let run = |set: &str| {
-        sparta(&["experiment", "ans", "--world", "worlds/workspace_1.yaml", "--seeds", "1", "--set", set])
-    };
+    let run = |set: &str| one_seed(&["--set", set]);
     for (set, says) in [
         ("switching_rul=delta", "no blackboard key `switching_rul`"),
         ("clear_speed_mps=fast", "`clear_speed_mps` is float"),
@@ -107,13 +112,7 @@ fn a_bad_set_is_bad_input_before_anything_runs() {
 
 #[test]
 fn set_overrides_appear_in_the_json() {
-    let (code, out, err) = sparta(&[
-        "experiment",
-        "ans",
-        "--world",
-        "worlds/workspace_1.yaml",
-        "--seeds",
-        "1",
+    let (code, out, err) = one_seed(&[
         "--max-time",
         "5",
         "--json",
@@ -129,21 +128,8 @@ fn set_overrides_appear_in_the_json() {
 
 #[test]
 fn strategy_narrows_the_runs_to_the_ones_named() {
-    let (code, out, err) = sparta(&[
-        "experiment",
-        "ans",
-        "--world",
-        "worlds/workspace_1.yaml",
-        "--seeds",
-        "1",
-        "--max-time",
-        "5",
-        "--json",
-        "--strategy",
-        "fixed-richest",
-        "--strategy",
-        "ans",
-    ]);
+    let (code, out, err) =
+        one_seed(&["--max-time", "5", "--json", "--strategy", "fixed-richest", "--strategy", "ans"]);
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(out.trim()).expect("one JSON object on stdout");
     let names: Vec<&str> =
@@ -151,18 +137,7 @@ fn strategy_narrows_the_runs_to_the_ones_named() {
     assert_eq!(names, ["ans", "fixed-richest"], "in the report's order");
     assert!(err.contains("2 runs in"), "one seed each: {err}");
     for (bad, says) in [("ANS", "expected `ans`"), ("ans", "more than once")] {
-        let (code, out, err) = sparta(&[
-            "experiment",
-            "ans",
-            "--world",
-            "worlds/workspace_1.yaml",
-            "--seeds",
-            "1",
-            "--strategy",
-            "ans",
-            "--strategy",
-            bad,
-        ]);
+        let (code, out, err) = one_seed(&["--strategy", "ans", "--strategy", bad]);
         assert_eq!(code, 2, "--strategy {bad}: {err}");
         assert!(out.is_empty() && err.contains(says), "--strategy {bad}: {err}");
     }
