@@ -12,9 +12,8 @@
 //! window): one that would let a walker come within the robot's radius + 0.15 m in the next 2 s
 //! — closing from behind, or arriving as the robot cuts across its lane; a walker heard at range
 //! d may be d·tan(ω/2) across the beam from where it is tracked — is swapped for the nearest one
-//! that would not. The route it
-//! follows is kept while it stays free and within 25 % of the cost of a fresh plan, so it does
-//! not flip between two ways round.
+//! that would not. The route it follows is kept while it stays free and within 25 % of the cost
+//! of a fresh plan, so it does not flip between two ways round.
 //!
 //! **When dead reckoning puts the goal out of reach.** The goal is a pose in the world frame and
 //! the robot only knows its own pose by odometry (15–20 % of distance travelled on SPARTA, SPEC

@@ -81,11 +81,10 @@ impl Guard {
         if !self.active(here) {
             return (v, omega);
         }
-        let spread: Vec<f64> = self.walkers.iter().map(|(at, _)| self.spread * (at - here).norm()).collect();
-        let now = self.walker_distance(here, 0.0, &spread);
+        let now = self.walker_distance(here, 0.0, &self.spreads(here));
         let needed = self.keep.min(now - 0.05);
         let safe = |r: &Rollout| r.static_ok && r.walker_m >= needed;
-        if safe(&self.rollout(pose, v, omega, &spread)) {
+        if safe(&self.rollout(pose, v, omega)) {
             return (v, omega);
         }
         let top = self.top_speed;
@@ -93,7 +92,7 @@ impl Guard {
             .iter()
             .map(|s| s.clamp(-top, top))
             .flat_map(|s| TURNS.iter().map(move |t| (s, t * self.max_omega)).chain([(s, omega)]))
-            .map(|(s, w)| ((s, w), self.rollout(pose, s, w, &spread)));
+            .map(|(s, w)| ((s, w), self.rollout(pose, s, w)));
         let mut nearest: Option<(f64, (f64, f64))> = None;
         let mut farthest: Option<(f64, (f64, f64))> = None;
         for (c, r) in candidates {
@@ -108,6 +107,11 @@ impl Guard {
             }
         }
         nearest.or(farthest).map_or((0.0, 0.0), |(_, c)| c)
+    }
+
+    /// How much nearer than tracked each walker may be, seen from `here` ([`Guard::spread`]).
+    fn spreads(&self, here: P2) -> Vec<f64> {
+        self.walkers.iter().map(|(at, _)| self.spread * (at - here).norm()).collect()
     }
 
     /// The least distance from `p` to a walker at time `t` from now, each brought `spread` nearer.
@@ -125,8 +129,9 @@ impl Guard {
     }
 
     /// Drive (`v`, `omega`) for [`REACT_S`], brake to a stand, hold to [`HORIZON_S`].
-    fn rollout(&self, pose: &Isometry2<f64>, v: f64, omega: f64, spread: &[f64]) -> Rollout {
+    fn rollout(&self, pose: &Isometry2<f64>, v: f64, omega: f64) -> Rollout {
         let (mut x, mut y, mut th) = (pose.translation.x, pose.translation.y, pose.rotation.angle());
+        let spread = &self.spreads(P2::new(x, y));
         let start = self.clearance_at(P2::new(x, y));
         let floor = start.min(self.robot_radius + STATIC_MARGIN_M) - 0.02;
         let mut speed = v;
@@ -199,7 +204,7 @@ mod tests {
         let start = pose(2.5, 3.0, 90.0);
         let (v, omega) = gd.filter(&start, 0.0, 0.0);
         assert_ne!((v, omega), (0.0, 0.0));
-        let r = gd.rollout(&start, v, omega, &[0.0]);
+        let r = gd.rollout(&start, v, omega);
         assert!(r.static_ok && r.walker_m >= 0.53, "{r:?} for ({v}, {omega})");
     }
 
@@ -210,9 +215,9 @@ mod tests {
         let w = [(P2::new(1.6, 3.0), V2::new(0.4, 0.0))];
         let gd = guard(&w, &f);
         let start = pose(2.5, 3.0, 0.0);
-        assert!(gd.rollout(&start, 0.15, 0.0, &[0.0]).walker_m < 0.53, "the creep would be caught up");
+        assert!(gd.rollout(&start, 0.15, 0.0).walker_m < 0.53, "the creep would be caught up");
         let (v, omega) = gd.filter(&start, 0.15, 0.0);
-        let r = gd.rollout(&start, v, omega, &[0.0]);
+        let r = gd.rollout(&start, v, omega);
         assert!(r.static_ok && r.walker_m >= 0.53, "{r:?} for ({v}, {omega})");
     }
 
@@ -230,8 +235,7 @@ mod tests {
         let unsure = Guard { spread: 12.5f64.to_radians().tan(), ..sure };
         let (v, omega) = unsure.filter(&start, 0.0, 0.0);
         assert_ne!((v, omega), (0.0, 0.0), "may pass within reach: the guard moves the robot");
-        let spread = [unsure.spread * (w[0].0 - P2::new(3.0, 3.0)).norm()];
-        let r = unsure.rollout(&start, v, omega, &spread);
+        let r = unsure.rollout(&start, v, omega);
         assert!(r.static_ok && r.walker_m >= 0.53, "{r:?} for ({v}, {omega})");
     }
 
@@ -244,6 +248,6 @@ mod tests {
         let gd = guard(&w, &f);
         let start = pose(0.55, 3.0, 180.0);
         let (v, omega) = gd.filter(&start, 0.0, 0.0);
-        assert!(gd.rollout(&start, v, omega, &[0.0]).static_ok, "({v}, {omega})");
+        assert!(gd.rollout(&start, v, omega).static_ok, "({v}, {omega})");
     }
 }
