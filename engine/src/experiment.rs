@@ -142,7 +142,7 @@ impl Sample {
             time_s: sim.time(),
             true_position: position(sim.true_pose()),
             estimated_position: position(sim.estimated_pose()),
-            believed_position: position(mission.shared().pose(&sim.estimated_pose())),
+            believed_position: position(sim_run::believed_pose(mission, sim)),
             speed_mps: sim.speed(),
             wodf: value("wodf").and_then(Value::as_f64),
             level: value("level").and_then(Value::as_i64),

@@ -151,7 +151,7 @@ impl MissionLog {
         let meta = || PartialMetadata::with_log_time(ns);
         let stamp = Some(timestamp(t));
         let odometry = sim.estimated_pose();
-        let believed = mission.shared().pose(&odometry);
+        let believed = crate::sim_run::believed_pose(mission, sim);
         for (child, pose) in
             [("robot", sim.true_pose()), ("robot_estimated", believed), ("robot_odometry", odometry)]
         {

@@ -253,10 +253,15 @@ pub fn run(
     })
 }
 
-/// How far the pose estimate the tree navigates by is from the truth, metres.
+/// The pose estimate the tree navigates by: the simulator's dead reckoning as `localize` has
+/// corrected it.
+pub fn believed_pose(mission: &Mission, sim: &Sim) -> nalgebra::Isometry2<f64> {
+    mission.shared().pose(&sim.estimated_pose())
+}
+
+/// How far [`believed_pose`] is from the truth, metres.
 fn pose_error(mission: &Mission, sim: &Sim) -> f64 {
-    let estimate = mission.shared().pose(&sim.estimated_pose());
-    (estimate.translation.vector - sim.true_pose().translation.vector).norm()
+    (believed_pose(mission, sim).translation.vector - sim.true_pose().translation.vector).norm()
 }
 
 #[cfg(test)]
