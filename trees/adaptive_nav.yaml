@@ -40,7 +40,7 @@ trees:
       # Sensing and Integration.
       - name: sense
         action: sense
-        with: { sonar_mask: "{sonar_mask}", ir_mask: "{ir_mask}" }
+        with: { sonar_mask: "{sonar_mask}", ir_mask: "{ir_mask}", dither_deg: 22.5 }  # half the sonars' spacing: every other scan hears in the gaps between the beams
       - name: localize            # keep dead reckoning on the prior map's walls (remove: pure dead reckoning)
         action: localize
       - name: integrate

@@ -583,6 +583,52 @@ fn localize_fails_with_a_note_without_a_prior_map_or_a_scan() {
 }
 
 // ---------------------------------------------------------------------------------------------
+// sense
+// ---------------------------------------------------------------------------------------------
+
+#[test]
+fn sense_dithers_the_turntable_so_that_every_other_scan_hears_between_the_beams() {
+    let mut bench = Bench::new();
+    let mut sense = bench.leaf("sense", vec![("dither_deg", float(22.5))]);
+    let mut bb = bench.blackboard();
+    let mut shared = Shared::default();
+    // The mock's turntable is where it was last sent by the next scan.
+    let mut robot = MockRobot::new();
+    let mut headings = vec![];
+    for _ in 0..3 {
+        let (status, note) = tick(&mut *sense, &mut bb, &mut shared, Some(&mut robot), 0.0, false);
+        assert_eq!(status, Success, "{note:?}");
+        headings.push(shared.scan.as_ref().unwrap().sonar[0].heading);
+    }
+    let half = 11.25f64.to_radians();
+    let sent = robot.pan_commands();
+    assert_eq!(sent.len(), 3);
+    assert!(
+        close(sent[0], half, 1e-12) && close(sent[1], -half, 1e-12) && close(sent[2], half, 1e-12),
+        "{sent:?}"
+    );
+    // Each scan is placed by the angle the turntable was at when it fired.
+    let first = Profile::sparta().sonar_angle(0);
+    for (h, want) in headings.iter().zip([first, first + half, first - half]) {
+        assert!(close(*h, want, 1e-12), "{headings:?}");
+    }
+
+    // Without a dither the turntable is left alone; a dither out of range is refused.
+    let mut still = bench.leaf("sense", vec![]);
+    let mut robot = MockRobot::new();
+    assert_eq!(tick(&mut *still, &mut bb, &mut shared, Some(&mut robot), 0.0, false).0, Success);
+    assert!(robot.pan_commands().is_empty());
+    let mut bad = bench.leaf("sense", vec![("dither_deg", float(-5.0))]);
+    let mut robot = MockRobot::new();
+    let (status, note) = tick(&mut *bad, &mut bb, &mut shared, Some(&mut robot), 0.0, false);
+    assert_eq!(
+        (status, note.as_deref()),
+        (Failure, Some("`dither_deg` must be a number of degrees from 0 to 180"))
+    );
+    assert!(robot.sonar_masks().is_empty(), "nothing fired");
+}
+
+// ---------------------------------------------------------------------------------------------
 // navigate, end to end on the simulator
 // ---------------------------------------------------------------------------------------------
 

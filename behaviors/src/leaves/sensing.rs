@@ -88,7 +88,9 @@ pub fn specs() -> Vec<LeafSpec> {
             kind: LeafKind::Action,
             doc: "Fires the sonars in `sonar_mask` and the infrared detectors in `ir_mask` (bit i = \
               sensor i) — one Sensing step of the SID cycle, whose cost the cycle then carries — \
-              and keeps the scan for `fuse`. Writes the nearest sonar range. Succeeds; fails if a \
+              and keeps the scan for `fuse`; with `dither_deg`, then turns the turntable the rings \
+              ride on to the other side of its dither, so that the next scan fills the gaps \
+              between this one's beams. Writes the nearest sonar range. Succeeds; fails if a \
               device fails.",
             params: &const {
                 [
@@ -108,6 +110,16 @@ pub fn specs() -> Vec<LeafSpec> {
                         default: Some(Literal::Int(0xFF)),
                         doc: "infrared detectors to fire",
                     },
+                    ParamSpec {
+                        name: "dither_deg",
+                        dir: ParamDir::In,
+                        ty: ValueType::Float,
+                        unit: "°",
+                        default: Some(Literal::Float(0.0)),
+                        doc: "after each scan, turn the turntable (and the rings on it) to the other of \
+                              ±dither/2, so that the next scan hears in the gaps between this one's \
+                              beams; 0 leaves the turntable alone",
+                    },
                 ]
             },
             reads: &[],
@@ -120,7 +132,9 @@ pub fn specs() -> Vec<LeafSpec> {
                 Ok(Box::new(Sense {
                     sonar_mask: args.input("sonar_mask")?,
                     ir_mask: args.input("ir_mask")?,
+                    dither: args.input("dither_deg")?,
                     nearest: args.fixed_key("nearest_range_m")?,
+                    dither_up: false,
                 }))
             },
         },
@@ -191,7 +205,10 @@ impl Leaf for Fuse {
 struct Sense {
     sonar_mask: Input,
     ir_mask: Input,
+    dither: Input,
     nearest: crate::blackboard::Key,
+    /// Which side of the dither the turntable was last sent to (+ when true).
+    dither_up: bool,
 }
 
 fn mask(v: Option<&Value>) -> Option<u32> {
@@ -206,6 +223,14 @@ impl Leaf for Sense {
             ctx.say("`sonar_mask` and `ir_mask` must be whole numbers ≥ 0");
             return Status::Failure;
         };
+        let Some(dither) = self.dither.f64(ctx.bb).filter(|d| d.is_finite() && (0.0..=180.0).contains(d))
+        else {
+            ctx.say("`dither_deg` must be a number of degrees from 0 to 180");
+            return Status::Failure;
+        };
+        self.dither_up = !self.dither_up;
+        let dither_to =
+            (dither > 0.0).then(|| 0.5 * dither.to_radians() * if self.dither_up { 1.0 } else { -1.0 });
         let correction = ctx.shared.pose_correction;
         let Some(robot) = ctx.robot() else { return Status::Failure };
         let result = (|| {
@@ -213,6 +238,9 @@ impl Leaf for Sense {
             let pan = robot.pan().angle()?;
             let echoes = robot.sonar().fire(sonar_mask)?;
             let seen = robot.ir().fire(ir_mask)?;
+            if let Some(angle) = dither_to {
+                robot.pan().command(angle)?;
+            }
             let profile = robot.profile();
             let scan = Scan::from_readings(profile, &pose, pan, &echoes, &seen);
             Ok::<_, sparta_drivers::DriverError>((scan, profile.sonar.max_range_m))
