@@ -10,6 +10,7 @@ use sparta_drivers::geometry::{P2, V2};
 use crate::fusion::{Grid, MapBuilder, Scan, SensorModels};
 use crate::nav::PriorMap;
 use crate::nav::costmap::OCCUPIED;
+use crate::nav::movers::{Heard, Ping};
 
 /// Mission-wide state the sensing and mapping leaves hand to each other.
 #[derive(Default)]
@@ -33,9 +34,9 @@ pub struct Shared {
     /// one (`localize`); without, dead reckoning's e·(distance driven) stands for it.
     pub position_sd_m: Option<f64>,
     nav: Option<NavView>,
-    /// Points of recent echo arcs nothing settled explains (see [`Shared::movers`]), with the
-    /// scan number that heard them.
-    movers: Vec<(P2, u64)>,
+    /// Recent echoes nothing settled explains (see [`Shared::movers`]), with the scan number
+    /// that heard them.
+    movers: Vec<(Heard, u64)>,
 }
 
 /// How many fused scans an echo of a mover is remembered.
@@ -103,7 +104,7 @@ impl Shared {
             }
             self.movers.retain(|(_, seen)| stamp.saturating_sub(*seen) < MOVER_MEMORY_SCANS);
             if let Some(scan) = &self.scan {
-                for arc in echo_arcs(scan, map.models(), fused.resolution) {
+                for (ping, arc) in echo_arcs(scan, map.models(), fused.resolution) {
                     let explained = arc.iter().any(|&p| {
                         near_prior_obstacle(&prior, p, EXPLAINED_WITHIN_M)
                             || fused.cell_of(p).is_some_and(|(i, j)| {
@@ -118,8 +119,8 @@ impl Shared {
                         let likely =
                             |p: &P2| fused.cell_of(*p).is_none_or(|(i, j)| fused.get(i, j) >= ARC_LIKELY);
                         let narrowed: Vec<P2> = arc.iter().copied().filter(likely).collect();
-                        let points = if narrowed.is_empty() { &arc[..] } else { &narrowed[..] };
-                        self.movers.extend(points.iter().map(|&p| (p, stamp)));
+                        let points = if narrowed.is_empty() { arc } else { narrowed };
+                        self.movers.push((Heard { ping, points }, stamp));
                     }
                 }
             }
@@ -132,7 +133,9 @@ impl Shared {
                 }
             }
             if let Some(scan) = &self.scan {
-                for p in echo_points(scan, map.models()) {
+                for p in
+                    echo_points(scan, map.models())
+                {
                     if let Some((i, j)) = grid.cell_of(p) {
                         grid.set(i, j, 1.0);
                     }
@@ -153,13 +156,13 @@ impl Shared {
     /// the map has held for a while explains: something that moved in (a person, a cart) or was
     /// just found — for a planner to give a wider berth. Refreshed with [`Shared::nav_map`].
     pub fn movers(&self) -> impl Iterator<Item = P2> + '_ {
-        self.movers.iter().map(|(p, _)| *p)
+        self.movers.iter().flat_map(|(h, _)| h.points.iter().copied())
     }
 
-    /// The points of [`Shared::movers`] heard in the latest scan only.
-    pub fn new_movers(&self) -> impl Iterator<Item = P2> + '_ {
+    /// The echoes behind [`Shared::movers`] heard in the latest scan only.
+    pub fn new_movers(&self) -> impl Iterator<Item = &Heard> + '_ {
         let stamp = self.scans_fused;
-        self.movers.iter().filter(move |(_, s)| *s == stamp).map(|(p, _)| *p)
+        self.movers.iter().filter(move |(_, s)| *s == stamp).map(|(h, _)| h)
     }
 
     /// [`Shared::nav_map`] and the prior map rasterized on its cells (1 = known obstacle or
@@ -182,23 +185,25 @@ fn echo_points<'a>(scan: &'a Scan, models: &'a SensorModels) -> impl Iterator<It
     })
 }
 
-/// The arc of every sonar echo of `scan` at its range across the beam (ZONE1 of SPEC §2), as
+/// Every sonar echo of `scan`, with its arc at its range across the beam (ZONE1 of SPEC §2) as
 /// points about `step` apart: somewhere on it is what echoed.
-fn echo_arcs(scan: &Scan, models: &SensorModels, step: f64) -> Vec<Vec<P2>> {
+fn echo_arcs(scan: &Scan, models: &SensorModels, step: f64) -> Vec<(Ping, Vec<P2>)> {
     let half = models.sonar_half_angle;
     scan.sonar
         .iter()
         .filter_map(|r| match r.echo {
             Echo::Range(d) if d < models.sonar_max_range => {
                 let n = ((2.0 * half * d) / step).ceil().max(1.0) as usize;
-                Some(
+                let ping = Ping { origin: r.origin, heading: r.heading, half_angle: half, range: d };
+                Some((
+                    ping,
                     (0..=n)
                         .map(|k| {
                             let a = r.heading - half + 2.0 * half * k as f64 / n as f64;
                             r.origin + V2::new(a.cos(), a.sin()) * d
                         })
                         .collect(),
-                )
+                ))
             }
             _ => None,
         })

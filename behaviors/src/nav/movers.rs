@@ -1,9 +1,38 @@
 //! Tracking things that move, from the echoes nothing settled explains (`Shared::movers`): the
-//! points of one scan are grouped into blobs, each blob follows the nearest track (an α-β filter
+//! echoes of one scan are grouped into blobs, each blob follows the nearest track (an α-β filter
 //! on position and velocity), and a track's predicted positions over the next seconds are what
 //! a planner keeps away from — so that the robot crosses behind a walking person, not in front.
+//!
+//! A thing that stands still but was only just found (a bin, a crate) seems to move too: its
+//! echo is placed on the beam's axis, which the robot carries along, and it passes from beam to
+//! beam as the robot turns. What tells the two apart is what sonar measures sharply, the range:
+//! a track whose every echo is the range, within [`STILL_FIT_M`], from one fixed round thing of
+//! radius at most [`STILL_RADIUS_M`] inside the beam that heard it is taken to stand still
+//! ([`still_fit`]). A walker coming nearer or going away, or passing from one beam to the next
+//! while the robot stands, fits no such thing.
 
-use sparta_drivers::geometry::{P2, V2};
+use sparta_drivers::geometry::{P2, V2, wrap_angle};
+
+/// One sonar echo nothing settled explains, as the tracker takes it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Heard {
+    pub ping: Ping,
+    /// Where on its arc the echo likely came from (points a grid cell or so apart).
+    pub points: Vec<P2>,
+}
+
+/// What one sonar reading measured: from where, along which axis, how far.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Ping {
+    /// The transducer, world frame.
+    pub origin: P2,
+    /// The beam's axis, radians, world frame.
+    pub heading: f64,
+    /// Half the beam's opening angle, radians.
+    pub half_angle: f64,
+    /// The range heard, metres.
+    pub range: f64,
+}
 
 /// One moving thing.
 #[derive(Debug, Clone, PartialEq)]
@@ -17,6 +46,13 @@ pub struct Track {
     pub hits: u32,
     /// The blobs of the last [`HEADING_WINDOW_S`] (mission time, position): the line it walks.
     pub history: Vec<(f64, P2)>,
+    /// The echoes of the last [`HEADING_WINDOW_S`] (mission time, echo).
+    pub pings: Vec<(f64, Ping)>,
+    /// Whether the track may stand still: its pings have fitted one thing standing still
+    /// ([`still_fit`]) at every update so far. Once they do not, it has moved, and it stays a
+    /// mover for as long as it is tracked: a walker who stops may walk on (and one passing a
+    /// robot that only turns keeps the range, like a big round thing would).
+    pub still: bool,
 }
 
 impl Track {
@@ -55,6 +91,12 @@ const MAX_SPEED_MPS: f64 = 1.0;
 const CONFIRM_HITS: u32 = 3;
 /// How far back a track's heading is fitted, seconds.
 const HEADING_WINDOW_S: f64 = 3.0;
+/// The largest range misfit, metres, with which a track's echoes still count as one thing
+/// standing still: sonar's noise (1 cm) plus a square's corners (a 0.6 m crate is 0.3 m across
+/// its faces, 0.42 m across its corners).
+const STILL_FIT_M: f64 = 0.08;
+/// The largest round thing a still one is fitted as, metres.
+const STILL_RADIUS_M: f64 = 0.5;
 
 impl Default for MoverTracker {
     fn default() -> Self {
@@ -68,10 +110,11 @@ impl MoverTracker {
         Self { tracks: Vec::new() }
     }
 
-    /// Take one scan's mover points at mission time `now`.
-    pub fn update(&mut self, now: f64, points: &[P2]) {
+    /// Take one scan's unexplained echoes at mission time `now`.
+    pub fn update(&mut self, now: f64, heard: &[Heard]) {
         let mut taken = vec![false; self.tracks.len()];
-        for blob in blobs(points) {
+        for (blob, members) in blobs(heard) {
+            let pings = members.iter().map(|&k| (now, heard[k].ping));
             let nearest = self
                 .tracks
                 .iter()
@@ -96,6 +139,12 @@ impl MoverTracker {
                     t.hits += 1;
                     t.history.retain(|h| now - h.0 <= HEADING_WINDOW_S);
                     t.history.push((now, blob));
+                    t.pings.retain(|h| now - h.0 <= HEADING_WINDOW_S);
+                    t.pings.extend(pings);
+                    if t.still {
+                        let pings: Vec<Ping> = t.pings.iter().map(|h| h.1).collect();
+                        t.still = still_fit(&pings) <= STILL_FIT_M;
+                    }
                 }
                 None => {
                     // A new track is not matched again within the same scan.
@@ -105,6 +154,8 @@ impl MoverTracker {
                         last_seen: now,
                         hits: 1,
                         history: vec![(now, blob)],
+                        pings: pings.collect(),
+                        still: true,
                     });
                     taken.push(true);
                 }
@@ -139,14 +190,19 @@ impl MoverTracker {
             .collect()
     }
 
-    /// The tracks seen often enough for their velocity to count, and moving.
+    /// The tracks seen often enough for their velocity to count, and moving: not fitting one
+    /// thing standing still.
     fn moving(&self) -> impl Iterator<Item = &Track> + '_ {
-        self.tracks.iter().filter(|t| t.hits >= CONFIRM_HITS && t.velocity.norm() > 0.1)
+        self.tracks.iter().filter(|t| t.hits >= CONFIRM_HITS && !t.still && t.velocity.norm() > 0.1)
     }
 }
 
-/// Centroids of the groups of `points` linked by [`BLOB_LINK_M`].
-fn blobs(points: &[P2]) -> Vec<P2> {
+/// The groups of echoes whose points are linked by [`BLOB_LINK_M`]: each group's centroid and
+/// the echoes in it.
+fn blobs(heard: &[Heard]) -> Vec<(P2, Vec<usize>)> {
+    let owner: Vec<usize> =
+        heard.iter().enumerate().flat_map(|(k, h)| h.points.iter().map(move |_| k)).collect();
+    let points: Vec<P2> = heard.iter().flat_map(|h| h.points.iter().copied()).collect();
     let mut group: Vec<usize> = (0..points.len()).collect();
     fn root(g: &mut [usize], mut i: usize) -> usize {
         while g[i] != i {
@@ -163,30 +219,124 @@ fn blobs(points: &[P2]) -> Vec<P2> {
             }
         }
     }
-    let mut sums: std::collections::BTreeMap<usize, (V2, usize)> = Default::default();
+    let mut sums: std::collections::BTreeMap<usize, (V2, usize, Vec<usize>)> = Default::default();
     for (i, p) in points.iter().enumerate() {
         let r = root(&mut group, i);
-        let e = sums.entry(r).or_insert((V2::zeros(), 0));
+        let e = sums.entry(r).or_insert((V2::zeros(), 0, Vec::new()));
         e.0 += p.coords;
         e.1 += 1;
+        if e.2.last() != Some(&owner[i]) {
+            e.2.push(owner[i]);
+        }
     }
-    sums.values().map(|(s, n)| P2::from(s / *n as f64)).collect()
+    sums.into_values().map(|(s, n, members)| (P2::from(s / n as f64), members)).collect()
+}
+
+/// How nearly `pings` fit one round thing standing still: the smallest, over discs (centre c,
+/// radius r ≤ [`STILL_RADIUS_M`]), of the largest `|range heard − range the disc returns|`,
+/// metres ([`disc_range`]; ∞ when some ping's beam misses every disc). Searched on a 0.1 m grid
+/// of centres round where the echoes were with r in 0.1 m steps, then on a 0.02 m grid round the
+/// best with r in 0.025 m steps.
+pub fn still_fit(pings: &[Ping]) -> f64 {
+    let (mut lo, mut hi) = (V2::repeat(f64::INFINITY), V2::repeat(f64::NEG_INFINITY));
+    for p in pings {
+        let a = (p.origin + V2::new(p.heading.cos(), p.heading.sin()) * p.range).coords;
+        let reach = V2::repeat(p.range * p.half_angle.tan() + STILL_RADIUS_M);
+        lo = lo.inf(&(a - reach));
+        hi = hi.sup(&(a + reach));
+    }
+    if pings.is_empty() {
+        return 0.0;
+    }
+    // The largest misfit of one disc, given up on once it exceeds `bound`.
+    let misfit = |c: P2, r: f64, bound: f64| {
+        let mut worst = 0.0_f64;
+        for p in pings {
+            worst = worst.max((disc_range(p, c, r) - p.range).abs());
+            if worst >= bound {
+                break;
+            }
+        }
+        worst
+    };
+    let search = |from: V2, to: V2, step: f64, radii: &[f64], best: (f64, P2, f64)| {
+        let n = ((to - from) / step).map(|x| x.ceil().max(0.0) as usize);
+        let mut best = best;
+        for i in 0..=n.x {
+            for j in 0..=n.y {
+                let c = P2::from(from + V2::new(i as f64, j as f64) * step);
+                for &r in radii {
+                    let m = misfit(c, r, best.0);
+                    if m < best.0 {
+                        best = (m, c, r);
+                    }
+                }
+            }
+        }
+        best
+    };
+    let radii: Vec<f64> = (0..=5).map(|k| (k as f64 * 0.1).min(STILL_RADIUS_M)).collect();
+    let coarse = search(lo, hi, 0.1, &radii, (f64::INFINITY, P2::origin(), 0.0));
+    if !coarse.0.is_finite() {
+        return f64::INFINITY;
+    }
+    let radii: Vec<f64> =
+        (-2..=2).map(|k| (coarse.2 + k as f64 * 0.025).clamp(0.0, STILL_RADIUS_M)).collect();
+    let around = V2::repeat(0.1);
+    search(coarse.1.coords - around, coarse.1.coords + around, 0.02, &radii, coarse).0
+}
+
+/// The range a still disc (centre `c`, radius `r`) returns to `ping`'s beam: the nearest point of
+/// it along any ray within the beam — `|c − origin| − r` when c lies within the beam, farther
+/// along the edge ray nearest c otherwise; ∞ when no ray meets it or the transducer is inside.
+fn disc_range(ping: &Ping, c: P2, r: f64) -> f64 {
+    let to = c - ping.origin;
+    let d = to.norm();
+    if d <= r {
+        return f64::INFINITY;
+    }
+    let off = wrap_angle(to.y.atan2(to.x) - ping.heading).abs() - ping.half_angle;
+    if off <= 0.0 {
+        return d - r;
+    }
+    let across = d * off.sin();
+    if off >= std::f64::consts::FRAC_PI_2 || across > r {
+        return f64::INFINITY;
+    }
+    d * off.cos() - (r * r - across * across).sqrt()
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
+    const HALF: f64 = 12.5 * std::f64::consts::PI / 180.0;
+
+    /// An echo heard from `origin` along `heading` at `range`, its arc narrowed to the axis point.
+    fn ping(origin: P2, heading: f64, range: f64) -> Heard {
+        let ping = Ping { origin, heading, half_angle: HALF, range };
+        Heard { ping, points: vec![origin + V2::new(heading.cos(), heading.sin()) * range] }
+    }
+
+    /// An echo of whatever is at `at`, heard on the beam pointing straight at it.
+    fn toward(origin: P2, at: P2) -> Heard {
+        let to = at - origin;
+        ping(origin, to.y.atan2(to.x), to.norm())
+    }
+
     #[test]
     fn a_walker_is_tracked_and_its_path_predicted() {
-        // A person walking +x at 0.4 m/s, seen as two echo points a cycle apart 0.2 s.
+        // A person walking +x at 0.4 m/s, seen by a robot at the origin as two echo points a
+        // cycle apart 0.2 s.
         let mut tr = MoverTracker::new();
+        let o = P2::origin();
         for k in 0..30 {
             let t = k as f64 * 0.2;
             let x = 5.0 + 0.4 * t;
-            tr.update(t, &[P2::new(x, 2.0), P2::new(x + 0.1, 2.05)]);
+            tr.update(t, &[toward(o, P2::new(x, 2.0)), toward(o, P2::new(x + 0.1, 2.05))]);
         }
         assert_eq!(tr.tracks.len(), 1);
+        assert!(!tr.tracks[0].still, "its ranges grow while the robot stands");
         let v = tr.tracks[0].velocity;
         assert!((v.x - 0.4).abs() < 0.05 && v.y.abs() < 0.05, "{v:?}");
         let ahead = tr.predicted(5.8, 1.0, 0.5);
@@ -201,21 +351,99 @@ mod tests {
     #[test]
     fn two_new_blobs_in_one_scan_make_two_tracks() {
         let mut tr = MoverTracker::new();
-        tr.update(0.0, &[P2::new(0.0, 0.0), P2::new(3.0, 0.0)]);
-        tr.update(0.2, &[P2::new(0.05, 0.0), P2::new(3.05, 0.0), P2::new(6.0, 0.0)]);
+        let o = P2::new(0.0, -1.0);
+        tr.update(0.0, &[toward(o, P2::new(0.0, 0.0)), toward(o, P2::new(3.0, 0.0))]);
+        tr.update(
+            0.2,
+            &[toward(o, P2::new(0.05, 0.0)), toward(o, P2::new(3.05, 0.0)), toward(o, P2::new(6.0, 0.0))],
+        );
         assert_eq!(tr.tracks.len(), 3);
-        assert!(tr.tracks.iter().take(2).all(|t| t.hits == 2));
+        assert!(tr.tracks.iter().take(2).all(|t| t.hits == 2 && t.pings.len() == 2));
     }
 
     #[test]
     fn a_still_thing_predicts_nothing_and_a_vanished_one_is_forgotten() {
         let mut tr = MoverTracker::new();
         for k in 0..10 {
-            tr.update(k as f64 * 0.2, &[P2::new(1.0, 1.0)]);
+            tr.update(k as f64 * 0.2, &[toward(P2::origin(), P2::new(1.0, 1.0))]);
         }
         assert!(tr.predicted(2.0, 2.0, 0.5).is_empty());
         assert!(tr.walkers(2.0).is_empty(), "a still thing is no walker");
         tr.update(4.0, &[]);
         assert!(tr.tracks.is_empty());
+    }
+
+    #[test]
+    fn the_range_a_disc_returns_is_to_its_nearest_point_within_the_beam() {
+        let o = P2::origin();
+        let beam = Ping { origin: o, heading: 0.0, half_angle: HALF, range: 0.0 };
+        // On the axis: centre distance less the radius.
+        assert!((disc_range(&beam, P2::new(2.0, 0.0), 0.5) - 1.5).abs() < 1e-12);
+        // 20° off the axis, 7.5° beyond the beam's edge: met by the edge ray, at
+        // D cos 7.5° − √(r² − (D sin 7.5°)²) with D = 2 / cos 20° (hand-computed 1.694426).
+        let c = P2::new(2.0, 2.0 * 20f64.to_radians().tan());
+        assert!((disc_range(&beam, c, 0.5) - 1.694426).abs() < 1e-6, "{}", disc_range(&beam, c, 0.5));
+        // 45° off: no ray of the beam meets it; nor does a disc the transducer is inside.
+        assert_eq!(disc_range(&beam, P2::new(2.0, 2.0), 0.5), f64::INFINITY);
+        assert_eq!(disc_range(&beam, P2::new(0.2, 0.0), 0.5), f64::INFINITY);
+    }
+
+    #[test]
+    fn a_bin_passed_by_seems_to_slide_but_fits_one_thing_standing_still() {
+        // The robot drives +x at 0.5 m/s past a bin of radius 0.3 at (2, 1); its 45° sonar hears
+        // the bin while the bin's centre is within the beam, at |c − s| − r, and the echo is placed
+        // on the beam's axis — which the robot carries along.
+        let (bin, r) = (P2::new(2.0, 1.0), 0.3);
+        let beam = std::f64::consts::FRAC_PI_4;
+        let mut tr = MoverTracker::new();
+        let mut heard = 0;
+        for k in 0..16 {
+            let t = k as f64 * 0.2;
+            let s = P2::new(0.5 * t, 0.0);
+            let to = bin - s;
+            if wrap_angle(to.y.atan2(to.x) - beam).abs() <= HALF {
+                tr.update(t, &[ping(s, beam, to.norm() - r)]);
+                heard += 1;
+            }
+        }
+        assert!(heard >= 8, "{heard}");
+        assert_eq!(tr.tracks.len(), 1);
+        let track = &tr.tracks[0];
+        assert!(track.velocity.norm() > 0.1, "the echo slides: {:?}", track.velocity);
+        assert!(track.still, "fit {}", still_fit(&track.pings.iter().map(|h| h.1).collect::<Vec<_>>()));
+        assert!(tr.walkers(3.0).is_empty() && tr.predicted(3.0, 1.0, 0.5).is_empty());
+    }
+
+    #[test]
+    fn a_walker_coming_head_on_fits_nothing_still_within_four_scans() {
+        // The robot drives +x at 0.5 m/s; a walker of radius 0.25 comes the other way at 0.4 m/s,
+        // 0.1 m off the robot's line: the range closes at 0.9 m/s, more than the robot's own motion
+        // explains.
+        let mut tr = MoverTracker::new();
+        for k in 0..4 {
+            let t = k as f64 * 0.25;
+            let (s, w) = (P2::new(0.5 * t, 0.0), P2::new(4.0 - 0.4 * t, 0.1));
+            tr.update(t, &[ping(s, 0.0, (w - s).norm() - 0.25)]);
+        }
+        assert_eq!(tr.tracks.len(), 1);
+        assert!(!tr.tracks[0].still);
+        let pings: Vec<Ping> = tr.tracks[0].pings.iter().map(|h| h.1).collect();
+        assert!(still_fit(&pings) > STILL_FIT_M, "{}", still_fit(&pings));
+        assert_eq!(tr.walkers(0.75).len(), 1);
+    }
+
+    #[test]
+    fn a_track_that_moved_stays_a_mover_when_its_ranges_would_fit_a_still_thing_again() {
+        let mut tr = MoverTracker::new();
+        let o = P2::origin();
+        // Walking away along the beam at 0.4 m/s, then standing.
+        for k in 0..24 {
+            let t = k as f64 * 0.25;
+            tr.update(t, &[ping(o, 0.0, 1.0 + 0.4 * t.min(2.0))]);
+        }
+        let pings: Vec<Ping> = tr.tracks[0].pings.iter().map(|h| h.1).collect();
+        assert!(pings.iter().all(|p| (p.range - 1.8).abs() < 1e-9), "the window holds only the standing");
+        assert!(still_fit(&pings) < 0.25 * STILL_FIT_M, "they alone fit a still thing");
+        assert!(!tr.tracks[0].still);
     }
 }
