@@ -7,6 +7,7 @@ use crate::ans::SpeedLaw;
 use sparta_drivers::Echo;
 use sparta_drivers::geometry::{P2, V2};
 
+use crate::fusion::infrared::IrEnvelope;
 use crate::fusion::{Grid, MapBuilder, Scan, SensorModels};
 use crate::nav::PriorMap;
 use crate::nav::costmap::OCCUPIED;
@@ -134,7 +135,7 @@ impl Shared {
             }
             if let Some(scan) = &self.scan {
                 for p in
-                    echo_points(scan, map.models())
+                    echo_points(scan, map.models()).chain(unexplained_ir_points(scan, map.models(), &grid))
                 {
                     if let Some((i, j)) = grid.cell_of(p) {
                         grid.set(i, j, 1.0);
@@ -183,6 +184,28 @@ fn echo_points<'a>(scan: &'a Scan, models: &'a SensorModels) -> impl Iterator<It
         }
         _ => None,
     })
+}
+
+/// Where an infrared detector of `scan` sees something that nothing in `grid` explains (no
+/// occupied cell in its envelope): the far half of its axis, R_ir/2 to R_ir, points a cell
+/// apart. Sonar misses a surface it meets obliquely (a wedge's face); the detector does not, and
+/// what it sees is within R_ir — the near half is mostly inside the robot.
+fn unexplained_ir_points(scan: &Scan, models: &SensorModels, grid: &Grid) -> Vec<P2> {
+    let mut out = Vec::new();
+    for r in scan.ir.iter().filter(|r| r.seen) {
+        let envelope = IrEnvelope::new(r, models);
+        let explained = envelope.sector.spans(grid).any(|(j, cols)| {
+            cols.into_iter().any(|i| envelope.covers(grid.center(i, j)) && grid.get(i, j) >= OCCUPIED)
+        });
+        if !explained {
+            let n = ((0.5 * models.ir_range) / grid.resolution).ceil().max(1.0) as usize;
+            let axis = V2::new(r.heading.cos(), r.heading.sin());
+            out.extend(
+                (0..=n).map(|k| r.origin + axis * models.ir_range * (0.5 + 0.5 * k as f64 / n as f64)),
+            );
+        }
+    }
+    out
 }
 
 /// Every sonar echo of `scan`, with its arc at its range across the beam (ZONE1 of SPEC §2) as

@@ -444,6 +444,36 @@ fn assess_sees_the_box_ahead_not_behind_and_not_in_open_floor() {
 }
 
 #[test]
+fn the_navigation_map_marks_what_an_infrared_detector_sees_and_nothing_explains() {
+    use sparta_behaviors::fusion::scan::{IrReading, Scan};
+    let mut shared = assess_world();
+    let ir = |x: f64, heading: f64, seen: bool| IrReading { origin: P2::new(x, 5.0), heading, seen };
+    shared.scan = Some(Scan {
+        sonar: vec![],
+        ir: vec![
+            // North over open floor: seen, nothing there in the map.
+            ir(1.2, std::f64::consts::FRAC_PI_2, true),
+            // East towards the box (face at x = 2.0, within R_ir = 0.8 of x = 1.3): explained.
+            ir(1.3, 0.0, true),
+            // South over open floor, clear.
+            ir(1.1, -std::f64::consts::FRAC_PI_2, false),
+        ],
+    });
+    let map = shared.nav_map().expect("a map").clone();
+    let at = |x: f64, y: f64| map.cell_of(P2::new(x, y)).map(|(i, j)| map.get(i, j)).unwrap();
+    // The far half of the north detector's axis, R_ir/2 = 0.4 to 0.8 m out, is marked; nearer is
+    // mostly the robot and is left alone.
+    for y in [5.42, 5.6, 5.78] {
+        assert_eq!(at(1.2, y), 1.0, "y = {y}");
+    }
+    assert_eq!(at(1.2, 5.3), 0.0);
+    // The box explains the east detector: the floor before the box stays free; so does the floor
+    // the clear detector looks over.
+    assert_eq!(at(1.75, 5.0), 0.0);
+    assert_eq!(at(1.1, 4.4), 0.0);
+}
+
+#[test]
 fn assess_fails_with_a_note_without_a_map() {
     let mut bench = Bench::new();
     let mut leaf = bench.leaf("assess", vec![]);
