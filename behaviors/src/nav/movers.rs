@@ -59,14 +59,21 @@ impl Track {
     /// The velocity fitted to [`Track::history`] by least squares: steadier than the α-β
     /// filter's, which swings with whichever side of the walker the echoes came from.
     pub fn fitted_velocity(&self) -> Option<V2> {
-        let n = self.history.len() as f64;
+        self.fitted_since(f64::NEG_INFINITY)
+    }
+
+    /// The velocity fitted to the blobs of [`Track::history`] from mission time `from` on (at
+    /// least 3 of them).
+    pub fn fitted_since(&self, from: f64) -> Option<V2> {
+        let recent: Vec<&(f64, P2)> = self.history.iter().filter(|h| h.0 >= from).collect();
+        let n = recent.len() as f64;
         if n < 3.0 {
             return None;
         }
-        let t0 = self.history.iter().map(|h| h.0).sum::<f64>() / n;
-        let p0 = self.history.iter().map(|h| h.1.coords).sum::<V2>() / n;
-        let var: f64 = self.history.iter().map(|h| (h.0 - t0).powi(2)).sum();
-        (var > 1e-9).then(|| self.history.iter().map(|h| (h.1.coords - p0) * (h.0 - t0)).sum::<V2>() / var)
+        let t0 = recent.iter().map(|h| h.0).sum::<f64>() / n;
+        let p0 = recent.iter().map(|h| h.1.coords).sum::<V2>() / n;
+        let var: f64 = recent.iter().map(|h| (h.0 - t0).powi(2)).sum();
+        (var > 1e-9).then(|| recent.iter().map(|h| (h.1.coords - p0) * (h.0 - t0)).sum::<V2>() / var)
     }
 }
 
@@ -177,15 +184,19 @@ impl MoverTracker {
     }
 
     /// The moving tracks as walkers: where each is at `now`, and its velocity fitted over the
-    /// last [`HEADING_WINDOW_S`] (the α-β filter's while the fit disagrees with it: a walker
-    /// that just turned round, whom the fit still averages both ways). A track whose fit says it
-    /// hardly moves is none.
+    /// last [`HEADING_WINDOW_S`] — or, while that fit hardly moves or disagrees with the α-β
+    /// filter (a walker that just turned round, whom it still averages both ways), over the last
+    /// half of it, and failing that the α-β filter's.
     pub fn walkers(&self, now: f64) -> Vec<(P2, V2)> {
         self.moving()
-            .filter_map(|t| {
-                let fit = t.fitted_velocity().filter(|v| v.norm() > 0.1)?;
-                let v = if fit.dot(&t.velocity) > 0.0 { fit } else { t.velocity };
-                Some((t.position + t.velocity * (now - t.last_seen), v))
+            .map(|t| {
+                let agrees = |v: &V2| v.norm() > 0.1 && v.dot(&t.velocity) > 0.0;
+                let v = t
+                    .fitted_velocity()
+                    .filter(agrees)
+                    .or_else(|| t.fitted_since(now - 0.5 * HEADING_WINDOW_S).filter(agrees))
+                    .unwrap_or(t.velocity);
+                (t.position + t.velocity * (now - t.last_seen), v)
             })
             .collect()
     }
@@ -346,6 +357,25 @@ mod tests {
         assert_eq!(walkers.len(), 1);
         let (at, v) = walkers[0];
         assert!((at.y - 2.025).abs() < 0.05 && (v.x - 0.4).abs() < 0.02 && v.y.abs() < 0.02, "{walkers:?}");
+    }
+
+    #[test]
+    fn a_walker_who_turns_round_stays_a_walker_going_the_new_way() {
+        // Walking away down the beam at 0.4 m/s for 2 s, then back for 1.2 s: over the last 3 s
+        // the fit averages both ways to next to nothing; over the last 1.5 s it walks back.
+        let mut tr = MoverTracker::new();
+        let mut t = 0.0;
+        for k in 0..=16 {
+            t = k as f64 * 0.2;
+            let x = 2.0 + 0.4 * t.min(2.0) - 0.4 * (t - 2.0).max(0.0);
+            tr.update(t, &[ping(P2::origin(), 0.0, x)]);
+        }
+        let fit = tr.tracks[0].fitted_velocity().unwrap();
+        assert!(fit.norm() < 0.15, "{fit:?}");
+        let walkers = tr.walkers(t);
+        assert_eq!(walkers.len(), 1, "still a walker");
+        let v = walkers[0].1;
+        assert!(v.x < -0.3 && v.y.abs() < 1e-9, "going back: {v:?}");
     }
 
     #[test]
