@@ -395,21 +395,7 @@ impl Leaf for Navigate {
             },
             pose,
         ));
-        for &(at, v) in &walkers {
-            let dir = v.normalize();
-            // Closing in on the robot: take it as heading straight for it (a walker's heading is
-            // uncertain, most of all as it turns round), and pass it on the right — its lane drawn
-            // half a lane to the robot's left of it.
-            let to = at - here;
-            let closing = to.norm() > 1e-6 && dir.dot(&-to.normalize()) > 0.0;
-            let (at, dir) = if closing {
-                let u = to.normalize();
-                (at + V2::new(-u.y, u.x) * (0.5 * LANE_HALF_WIDTH_M), -u)
-            } else {
-                (at, dir)
-            };
-            cost.avoid_lane(at, dir, LANE_HALF_WIDTH_M, LANE_REACH_M, LANE_WEIGHT);
-        }
+        avoid_walkers(&mut cost, here, &walkers);
         let path = plan(&cost, here, goal_at);
         let path_length = path.as_deref().map_or(f64::INFINITY, length);
         ctx.bb.set(
@@ -611,6 +597,24 @@ fn aside(cost: &CostMap, here: P2, walkers: &[(P2, V2)]) -> Option<(P2, f64)> {
     best.map(|(_, k)| (g.center(k % g.width, k / g.width), cost.penalty[k]))
 }
 
+/// Draw every walker's lane on `cost` ([`CostMap::avoid_lane`]): along its velocity, and, when
+/// it is closing in on the robot at `here`, also as if heading straight for the robot (a
+/// walker's heading is uncertain, most of all as it turns round), half a lane to the robot's
+/// left of it, so the robot passes it on the right. Both: with only the lane at the robot, the
+/// robot stepped across the walker's own lane in front of it.
+fn avoid_walkers(cost: &mut CostMap, here: P2, walkers: &[(P2, V2)]) {
+    for &(at, v) in walkers {
+        let dir = v.normalize();
+        let to = at - here;
+        if to.norm() > 1e-6 && dir.dot(&-to.normalize()) > 0.0 {
+            let u = to.normalize();
+            let beside = at + V2::new(-u.y, u.x) * (0.5 * LANE_HALF_WIDTH_M);
+            cost.avoid_lane(beside, -u, LANE_HALF_WIDTH_M, LANE_REACH_M, LANE_WEIGHT);
+        }
+        cost.avoid_lane(at, dir, LANE_HALF_WIDTH_M, LANE_REACH_M, LANE_WEIGHT);
+    }
+}
+
 /// Whether the robot at `here` stands inside some obstacle's clearance (its cell is not free).
 fn inside_clearance(cost: &CostMap, here: P2) -> bool {
     cost.grid.index_of(here).is_some_and(|k| !cost.free(k))
@@ -695,6 +699,21 @@ fn command(leaf: &mut Navigate, ctx: &mut TickCtx<'_>, v: f64, omega: f64) -> St
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_walker_closing_in_keeps_its_own_lane_as_well_as_the_one_at_the_robot() {
+        // A walker at (1, 1) going north; the robot east of it and a little ahead, so it closes.
+        let mut c = open();
+        let (walker, here) = ((P2::new(1.05, 1.05), V2::new(0.0, 0.3)), P2::new(2.95, 1.55));
+        avoid_walkers(&mut c, here, &[walker]);
+        let penalty = |x: f64, y: f64| c.penalty[c.grid.index_of(P2::new(x, y)).unwrap()];
+        // Its own lane ahead of it, far from the line at the robot ...
+        assert!(penalty(1.05, 3.45) > 0.0);
+        // ... and the line at the robot, far from its own lane.
+        assert!(penalty(2.45, 1.45) > 0.0);
+        // Behind it and off both, nothing.
+        assert_eq!(penalty(3.45, 3.45), 0.0);
+    }
 
     /// Open floor 4 m × 4 m at 0.1 m, walls all round (inflation 0.3 m).
     fn open() -> CostMap {
