@@ -174,16 +174,21 @@ impl Shared {
     }
 }
 
+/// Every sonar echo of `scan` within the range limit, as what it measured.
+fn pings<'a>(scan: &'a Scan, models: &'a SensorModels) -> impl Iterator<Item = Ping> + 'a {
+    scan.sonar.iter().filter_map(move |r| match r.echo {
+        Echo::Range(d) if d < models.sonar_max_range => {
+            Some(Ping { origin: r.origin, heading: r.heading, half_angle: models.sonar_half_angle, range: d })
+        }
+        _ => None,
+    })
+}
+
 /// Where every sonar echo of `scan` came from (the point on the beam's axis at its range): the
 /// latest readings, marked occupied in the navigation map before fusion has gathered evidence
 /// for them, so that an obstacle that just appeared — a person walking in — counts at once.
 fn echo_points<'a>(scan: &'a Scan, models: &'a SensorModels) -> impl Iterator<Item = P2> + 'a {
-    scan.sonar.iter().filter_map(move |r| match r.echo {
-        Echo::Range(d) if d < models.sonar_max_range => {
-            Some(r.origin + V2::new(r.heading.cos(), r.heading.sin()) * d)
-        }
-        _ => None,
-    })
+    pings(scan, models).map(|p| p.axis_point())
 }
 
 /// Where an infrared detector of `scan` sees something that nothing in `grid` explains (no
@@ -211,24 +216,17 @@ fn unexplained_ir_points(scan: &Scan, models: &SensorModels, grid: &Grid) -> Vec
 /// Every sonar echo of `scan`, with its arc at its range across the beam (ZONE1 of SPEC §2) as
 /// points about `step` apart: somewhere on it is what echoed.
 fn echo_arcs(scan: &Scan, models: &SensorModels, step: f64) -> Vec<(Ping, Vec<P2>)> {
-    let half = models.sonar_half_angle;
-    scan.sonar
-        .iter()
-        .filter_map(|r| match r.echo {
-            Echo::Range(d) if d < models.sonar_max_range => {
-                let n = ((2.0 * half * d) / step).ceil().max(1.0) as usize;
-                let ping = Ping { origin: r.origin, heading: r.heading, half_angle: half, range: d };
-                Some((
-                    ping,
-                    (0..=n)
-                        .map(|k| {
-                            let a = r.heading - half + 2.0 * half * k as f64 / n as f64;
-                            r.origin + V2::new(a.cos(), a.sin()) * d
-                        })
-                        .collect(),
-                ))
-            }
-            _ => None,
+    pings(scan, models)
+        .map(|p| {
+            let (half, d) = (p.half_angle, p.range);
+            let n = ((2.0 * half * d) / step).ceil().max(1.0) as usize;
+            let arc = (0..=n)
+                .map(|k| {
+                    let a = p.heading - half + 2.0 * half * k as f64 / n as f64;
+                    p.origin + V2::new(a.cos(), a.sin()) * d
+                })
+                .collect();
+            (p, arc)
         })
         .collect()
 }

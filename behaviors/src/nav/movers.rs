@@ -34,6 +34,13 @@ pub struct Ping {
     pub range: f64,
 }
 
+impl Ping {
+    /// The point on the beam's axis at the range heard: where a map places the echo.
+    pub fn axis_point(&self) -> P2 {
+        self.origin + V2::new(self.heading.cos(), self.heading.sin()) * self.range
+    }
+}
+
 /// One moving thing.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Track {
@@ -251,7 +258,7 @@ fn blobs(heard: &[Heard]) -> Vec<(P2, Vec<usize>)> {
 pub fn still_fit(pings: &[Ping]) -> f64 {
     let (mut lo, mut hi) = (V2::repeat(f64::INFINITY), V2::repeat(f64::NEG_INFINITY));
     for p in pings {
-        let a = (p.origin + V2::new(p.heading.cos(), p.heading.sin()) * p.range).coords;
+        let a = p.axis_point().coords;
         let reach = V2::repeat(p.range * p.half_angle.tan() + STILL_RADIUS_M);
         lo = lo.inf(&(a - reach));
         hi = hi.sup(&(a + reach));
@@ -326,7 +333,7 @@ mod tests {
     /// An echo heard from `origin` along `heading` at `range`, its arc narrowed to the axis point.
     fn ping(origin: P2, heading: f64, range: f64) -> Heard {
         let ping = Ping { origin, heading, half_angle: HALF, range };
-        Heard { ping, points: vec![origin + V2::new(heading.cos(), heading.sin()) * range] }
+        Heard { ping, points: vec![ping.axis_point()] }
     }
 
     /// An echo of whatever is at `at`, heard on the beam pointing straight at it.
