@@ -34,7 +34,7 @@ use crate::blackboard::{Key, Value, ValueType};
 use crate::fusion::Grid;
 use crate::leaf::{Args, Input, KeySpec, Leaf, LeafKind, LeafSpec, Literal, ParamDir, ParamSpec, TickCtx};
 use crate::nav::costmap::OCCUPIED;
-use crate::nav::movers::{Heard, MoverTracker};
+use crate::nav::movers::MoverTracker;
 use crate::nav::{CostMap, Guard, lookahead_point, path_cost, plan, rest_of, steer};
 use crate::status::Status;
 
@@ -369,8 +369,7 @@ impl Leaf for Navigate {
         let extra = profile.v_obs_mps * MOVER_REACTION_S;
         let mover_close = ctx.shared.movers().any(|m| (m - here).norm() < MOVER_CLOSE_M);
         // Where what walks will be: keep away from its path over the next seconds too.
-        let fresh: Vec<Heard> = ctx.shared.new_movers().cloned().collect();
-        self.tracker.update(ctx.now, &fresh);
+        self.tracker.update(ctx.now, ctx.shared.new_movers());
         // Within the horizon only, as for what is sensed: farther off, an echo arc is too wide to
         // say where across the way something walks, and it will be sensed again nearer.
         let near = |m: &P2| (m - here).norm() <= horizon;

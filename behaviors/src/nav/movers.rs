@@ -125,9 +125,10 @@ impl MoverTracker {
     }
 
     /// Take one scan's unexplained echoes at mission time `now`.
-    pub fn update(&mut self, now: f64, heard: &[Heard]) {
+    pub fn update<'a>(&mut self, now: f64, heard: impl IntoIterator<Item = &'a Heard>) {
+        let heard: Vec<&Heard> = heard.into_iter().collect();
         let mut taken = vec![false; self.tracks.len()];
-        for (blob, members) in blobs(heard) {
+        for (blob, members) in blobs(&heard) {
             let pings = members.iter().map(|&k| (now, heard[k].ping));
             let nearest = self
                 .tracks
@@ -217,7 +218,7 @@ impl MoverTracker {
 
 /// The groups of echoes whose points are linked by [`BLOB_LINK_M`]: each group's centroid and
 /// the echoes in it.
-fn blobs(heard: &[Heard]) -> Vec<(P2, Vec<usize>)> {
+fn blobs(heard: &[&Heard]) -> Vec<(P2, Vec<usize>)> {
     let owner: Vec<usize> =
         heard.iter().enumerate().flat_map(|(k, h)| h.points.iter().map(move |_| k)).collect();
     let points: Vec<P2> = heard.iter().flat_map(|h| h.points.iter().copied()).collect();
