@@ -83,7 +83,7 @@ fn int(i: i64) -> Input {
     Input::Literal(Value::Int(i))
 }
 
-/// One tick: the status and the note the leaf left.
+/// One tick at time 0: the status and the note the leaf left.
 fn tick(
     leaf: &mut dyn Leaf,
     bb: &mut Blackboard,
@@ -92,10 +92,23 @@ fn tick(
     dt: f64,
     resumed: bool,
 ) -> (Status, Option<String>) {
+    tick_at(leaf, bb, shared, robot, dt, resumed, 0.0)
+}
+
+/// One tick at time `now` (what tracks things over time, such as walkers, needs it).
+fn tick_at(
+    leaf: &mut dyn Leaf,
+    bb: &mut Blackboard,
+    shared: &mut Shared,
+    robot: Option<&mut dyn Robot>,
+    dt: f64,
+    resumed: bool,
+    now: f64,
+) -> (Status, Option<String>) {
     let mut note = None;
     // Reborrow, so that the context may live shorter than the robot.
     let robot = robot.map(|r| r as &mut dyn Robot);
-    let mut ctx = TickCtx { bb, dt, now: 0.0, resumed, note: &mut note, robot, shared };
+    let mut ctx = TickCtx { bb, dt, now, resumed, note: &mut note, robot, shared };
     let status = leaf.tick(&mut ctx);
     (status, note)
 }
@@ -689,11 +702,12 @@ fn drive(world: World, goal: [f64; 3], extra: Vec<(&'static str, Input)>, max_ti
     let mut sim = Sim::new(world, Profile::sparta(), 11);
     let (mut dt, mut resumed) = (0.0, false);
     for ticks in 1..=max_ticks {
+        let now = sim.time();
         for leaf in [&mut sense, &mut fuse, &mut assess] {
-            let (status, note) = tick(&mut **leaf, &mut bb, &mut shared, Some(&mut sim), dt, false);
+            let (status, note) = tick_at(&mut **leaf, &mut bb, &mut shared, Some(&mut sim), dt, false, now);
             assert_eq!(status, Success, "tick {ticks}: {note:?}");
         }
-        let (status, note) = tick(&mut *navigate, &mut bb, &mut shared, Some(&mut sim), dt, resumed);
+        let (status, note) = tick_at(&mut *navigate, &mut bb, &mut shared, Some(&mut sim), dt, resumed, now);
         if status.is_done() {
             return Drive { status, note, ticks, sim, shared, bb };
         }
