@@ -12,10 +12,11 @@ use sparta_behaviors::{
     Args, Blackboard, BlackboardLayout, Input, Key, Leaf, ParamDir, Registry, Shared, Status, TickCtx, Value,
     ValueType,
 };
-use sparta_drivers::geometry::{P2, Polygon, Shape, wrap_angle};
+use sparta_drivers::geometry::{Circle, P2, Polygon, Shape, wrap_angle};
 use sparta_drivers::hal::OdometryReading;
 use sparta_drivers::mock::{Call, MockRobot};
 use sparta_drivers::sim::Sim;
+use sparta_drivers::world::MovingObstacle;
 use sparta_drivers::{DriveBase, Profile, Robot, World};
 
 use Status::{Failure, Success};
@@ -797,4 +798,30 @@ fn navigate_gives_up_with_a_note_on_an_enclosed_goal_after_its_patience() {
     assert!(stats.distance_m < 1e-9, "it waited in place, drove {} m", stats.distance_m);
     assert_eq!(stats.collisions, 0);
     assert_eq!(d.bb.get_by_name("path_length_m"), Some(&Value::Float(-1.0)));
+}
+
+#[test]
+fn navigate_steps_out_of_the_way_of_a_walker_coming_straight_at_it() {
+    // A person walks west along y = 2 at 0.4 m/s, straight at the robot standing at (1.5, 2) in
+    // an empty 10 × 5 m hall, bound for (8.5, 2). Nothing hides the walker, but it is tracked
+    // only once it is already near, and then the robot must get 0.63 m off its line (the two
+    // radii) before it arrives. It makes way at the guard's speed, faster than the walker: at
+    // 0.3 m/s it was caught with the walker starting 3 m away.
+    for start_x in [4.5, 5.0, 6.0, 7.0] {
+        let mut world = room(10.0, 5.0, (1.5, 2.0, 0.0), 0.0);
+        world.moving_obstacles.push(MovingObstacle {
+            shape: Shape::Circle(Circle { center: P2::new(start_x, 2.0), radius: 0.25 }),
+            waypoints: vec![P2::new(start_x, 2.0), P2::new(0.5, 2.0)],
+            speed: 0.4,
+        });
+        let d = drive(world, [8.5, 2.0, 0.0], vec![], 600);
+        let stats = d.sim.stats();
+        assert_eq!(
+            (d.status, stats.collisions),
+            (Success, 0),
+            "walker from x = {start_x}: {:?}, first contact {:?}",
+            d.note,
+            stats.first_contact
+        );
+    }
 }

@@ -460,7 +460,7 @@ impl Leaf for Navigate {
                         return make_way(self, ctx, &coarse, &cost, &pose, &walkers, &profile);
                     }
                     if mover_close && let Some(out) = way_out(&cost, here) {
-                        return escape(self, ctx, &coarse, &pose, out, &profile);
+                        return escape(self, ctx, &coarse, &pose, out, &profile, BACK_OFF_MPS);
                     }
                     if let Some(out) = way_out(&cost, here) {
                         return back_off_or_turn(self, ctx, &coarse, &pose, out, &profile);
@@ -491,7 +491,7 @@ impl Leaf for Navigate {
             return make_way(self, ctx, &coarse, &cost, &pose, &walkers, &profile);
         }
         if mover_close && let Some(out) = way_out(&cost, here) {
-            return escape(self, ctx, &coarse, &pose, out, &profile);
+            return escape(self, ctx, &coarse, &pose, out, &profile, BACK_OFF_MPS);
         }
         if inside_clearance(&cost, here) && bearing.abs() > BACK_OFF_RAD {
             return back_off_or_turn(self, ctx, &coarse, &pose, target, &profile);
@@ -619,8 +619,10 @@ fn inside_clearance(cost: &CostMap, here: P2) -> bool {
     cost.grid.index_of(here).is_some_and(|k| !cost.free(k))
 }
 
-/// Something walked up to the robot: [`escape`] to the [`aside`] spot, or stand when every way
-/// out is towards a walker.
+/// Something walked up to the robot: [`escape`] to the [`aside`] spot at the [`Guard`]'s top
+/// speed — faster than a person walks (V_obs), where backing off's 0.3 m/s let a walker met
+/// head-on catch the robot before it was off the walker's line — or stand when every way out is
+/// towards a walker.
 fn make_way(
     leaf: &mut Navigate,
     ctx: &mut TickCtx<'_>,
@@ -631,14 +633,17 @@ fn make_way(
     profile: &sparta_drivers::Profile,
 ) -> Status {
     match aside(cost, P2::from(pose.translation.vector), walkers) {
-        Some((spot, _)) => escape(leaf, ctx, grid, pose, spot, profile),
+        Some((spot, _)) => {
+            let speed = leaf.guard.as_ref().map_or(BACK_OFF_MPS, |(g, _)| g.top_speed);
+            escape(leaf, ctx, grid, pose, spot, profile, speed)
+        }
         None => command(leaf, ctx, 0.0, 0.0),
     }
 }
 
 /// Get out of the way of something that walked up, towards `out`, without turning on the spot
 /// in front of it: forwards on an arc when `out` is ahead, backwards (as far as the room behind
-/// allows) when it is behind, at up to [`BACK_OFF_MPS`].
+/// allows) when it is behind, at up to `speed`.
 fn escape(
     leaf: &mut Navigate,
     ctx: &mut TickCtx<'_>,
@@ -646,13 +651,14 @@ fn escape(
     pose: &Isometry2<f64>,
     out: P2,
     profile: &sparta_drivers::Profile,
+    speed: f64,
 ) -> Status {
     let here = P2::from(pose.translation.vector);
     let bearing = wrap_angle((out - here).y.atan2((out - here).x) - pose.rotation.angle());
     let backwards = bearing.abs() > std::f64::consts::FRAC_PI_2;
     let facing = if backwards { pose.rotation.angle() + std::f64::consts::PI } else { pose.rotation.angle() };
     let room = free_range(grid, here, facing, 1.0, profile.drive.robot_radius_m, OCCUPIED);
-    let v = BACK_OFF_MPS.min((2.0 * profile.drive.max_decel_mps2 * (room - 0.05).max(0.0)).sqrt());
+    let v = speed.min((2.0 * profile.drive.max_decel_mps2 * (room - 0.05).max(0.0)).sqrt());
     let (_, omega) =
         steer(&Isometry2::new(pose.translation.vector, facing), out, v, profile.drive.max_omega_radps);
     command(leaf, ctx, if backwards { -v } else { v }, omega)
@@ -676,7 +682,7 @@ fn back_off_or_turn(
         return command(leaf, ctx, 0.0, (TURN_GAIN * bearing).clamp(-max_omega, max_omega));
     }
     // Behind: [`escape`] backs off towards it.
-    escape(leaf, ctx, grid, pose, target, profile)
+    escape(leaf, ctx, grid, pose, target, profile, BACK_OFF_MPS)
 }
 
 /// Command the base; a refusal (pressed bumper) or link failure fails the leaf.
