@@ -12,6 +12,7 @@ pub mod geometry;
 pub mod hal;
 pub mod mock;
 pub mod profile;
+pub mod protocol;
 pub mod sim;
 pub mod world;
 
