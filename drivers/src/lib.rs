@@ -13,6 +13,7 @@ pub mod hal;
 pub mod mock;
 pub mod profile;
 pub mod protocol;
+pub mod serial;
 pub mod sim;
 pub mod world;
 

@@ -131,6 +131,8 @@ pub struct Sim {
     bumpers: BumperState,
     in_contact: bool,
     scene: Scene,
+    /// What the wheel encoders measured, left and right, metres (odometry's errors included).
+    wheels_m: (f64, f64),
 }
 
 impl Sim {
@@ -169,6 +171,7 @@ impl Sim {
             bumpers: BumperState::default(),
             in_contact: false,
             scene,
+            wheels_m: (0.0, 0.0),
             world,
             profile,
         }
@@ -192,6 +195,13 @@ impl Sim {
     /// The robot's true forward speed, m/s.
     pub fn speed(&self) -> f64 {
         self.motion.v
+    }
+
+    /// How far the left and right wheel have rolled by their encoders, metres: what a drive
+    /// board counts in ticks (the odometry model's errors included, so dead reckoning from them
+    /// drifts as [`Sim::estimated_pose`] does).
+    pub fn wheel_travel_m(&self) -> (f64, f64) {
+        self.wheels_m
     }
 
     /// The world being simulated.
@@ -295,6 +305,9 @@ impl Sim {
         self.stats.min_clearance_m = self.stats.min_clearance_m.min(gap);
         let (mds, mdth) = self.odometry.step(ds, dth);
         self.estimate.integrate(mds, mdth);
+        let half_base = self.profile.drive.wheel_base_m / 2.0;
+        self.wheels_m.0 += mds - mdth * half_base;
+        self.wheels_m.1 += mds + mdth * half_base;
         self.pose = pose;
         self.motion = motion;
         self.stats.distance_m += ds.abs();

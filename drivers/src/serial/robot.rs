@@ -1,0 +1,347 @@
+//! A robot whose boards speak PROTOCOL.md: the driver traits over one link, or two (the drive
+//! controller and the proximity-sensor board). Odometry is integrated from the wheel counters
+//! with the profile's wheel base and ticks per metre; speeds go out in mm/s and mrad/s. A lost
+//! link or a board's FAULT fails the call that meets it, with the reason, so the running leaf
+//! fails and says why; while the drive link is down nothing commands motion.
+
+use std::time::Duration;
+
+use image::GrayImage;
+
+use crate::hal::{
+    BumperState, Bumpers, Camera, DriveBase, DriverError, DriverResult, Echo, InfraredArray, OdometryReading,
+    PanUnit, Robot, SonarRing,
+};
+use crate::profile::{CameraModel, Profile};
+use crate::protocol::{NakReason, Odom, Reply, Request, SCAN_SENSORS, SONAR_NO_ECHO, SONAR_NOT_FIRED, Scan};
+use crate::serial::camera::FrameSource;
+use crate::serial::link::{Link, LinkError};
+use crate::sim::odometry::DeadReckoning;
+
+/// The wheel counters as last read, to take differences from.
+#[derive(Debug, Clone, Copy)]
+struct Counters {
+    t_ms: u32,
+    left: i32,
+    right: i32,
+}
+
+/// A PROTOCOL.md robot.
+pub struct SerialRobot {
+    profile: Profile,
+    drive: Link,
+    sensors: Option<Link>,
+    camera: FrameSource,
+    dead_reckoning: DeadReckoning,
+    counters: Option<Counters>,
+    speed: (f64, f64),
+    pan_mrad: i16,
+    bumpers: BumperState,
+}
+
+impl SerialRobot {
+    /// A robot at `start` (the world's start pose) on `drive` and, when the sensors are on a
+    /// board of their own, `sensors`. Refuses a profile the protocol cannot carry.
+    pub fn new(
+        profile: Profile,
+        start: nalgebra::Isometry2<f64>,
+        drive: Link,
+        sensors: Option<Link>,
+        camera: FrameSource,
+    ) -> Result<Self, String> {
+        if profile.sonar.count > SCAN_SENSORS || profile.ir.count > SCAN_SENSORS {
+            return Err(format!(
+                "PROTOCOL.md carries at most {SCAN_SENSORS} sonars and {SCAN_SENSORS} infrared detectors; the \
+                 profile has {} and {}",
+                profile.sonar.count, profile.ir.count
+            ));
+        }
+        if !(profile.drive.ticks_per_m > 0.0 && profile.drive.wheel_base_m > 0.0) {
+            return Err("the profile needs positive drive.ticks_per_m and drive.wheel_base_m".into());
+        }
+        Ok(Self {
+            profile,
+            drive,
+            sensors,
+            camera,
+            dead_reckoning: DeadReckoning::new(start),
+            counters: None,
+            speed: (0.0, 0.0),
+            pan_mrad: 0,
+            bumpers: BumperState::default(),
+        })
+    }
+
+    /// Check that each board answers PING with protocol version 1 and the capabilities this
+    /// robot needs of it; read the wheel counters to start odometry from.
+    pub fn connect(&mut self) -> DriverResult<()> {
+        use crate::protocol::caps;
+        let split = self.sensors.is_some();
+        let drive_needs = caps::DRIVE | caps::PAN | if split { 0 } else { caps::SONAR | caps::IR };
+        check_pong(&mut self.drive, drive_needs)?;
+        if let Some(sensors) = self.sensors.as_mut() {
+            check_pong(sensors, caps::SONAR | caps::IR)?;
+        }
+        let odom = self.read_odom()?;
+        self.counters = Some(Counters { t_ms: odom.t_ms, left: odom.left_ticks, right: odom.right_ticks });
+        Ok(())
+    }
+
+    /// The links, for their statistics.
+    pub fn links(&self) -> impl Iterator<Item = &Link> {
+        std::iter::once(&self.drive).chain(self.sensors.as_ref())
+    }
+
+    /// Why a link is down, if one is.
+    pub fn link_lost(&self) -> Option<String> {
+        self.links().find_map(|l| l.lost().map(str::to_owned))
+    }
+
+    fn sensor_link(&mut self) -> &mut Link {
+        match &mut self.sensors {
+            Some(link) => link,
+            None => &mut self.drive,
+        }
+    }
+
+    /// Ask the drive board (`sensors` false) or the sensor board: FAULTs that came before the
+    /// reply fail the call, whatever the reply.
+    fn call(&mut self, sensors: bool, request: Request, extra: Duration) -> DriverResult<Reply> {
+        self.pending_fault()?;
+        let link = if sensors { self.sensor_link() } else { &mut self.drive };
+        let reply = link.request(request, extra);
+        self.pending_fault()?;
+        reply.map_err(driver_error)
+    }
+
+    /// A FAULT a board sent since the last call (what has arrived is read first), as the error
+    /// this call fails with.
+    fn pending_fault(&mut self) -> DriverResult<()> {
+        self.drive.poll();
+        if let Some(s) = self.sensors.as_mut() {
+            s.poll();
+        }
+        let mut faults = self.drive.take_faults();
+        if let Some(s) = self.sensors.as_mut() {
+            faults.extend(s.take_faults());
+        }
+        match faults.first() {
+            Some(f) => Err(DriverError::Fault(format!("the board reported: {f}"))),
+            None => Ok(()),
+        }
+    }
+
+    fn read_odom(&mut self) -> DriverResult<Odom> {
+        match self.call(false, Request::Odom, Duration::ZERO)? {
+            Reply::Odom(o) => {
+                self.pan_mrad = o.pan_mrad;
+                Ok(o)
+            }
+            other => Err(unexpected("ODOM", &other)),
+        }
+    }
+
+    /// Fire the sensors in the masks; the board takes their acquisition time to answer.
+    fn sense(&mut self, sonar_mask: u8, ir_mask: u8) -> DriverResult<Scan> {
+        let busy = sonar_mask.count_ones() as f64 * self.profile.sonar.timing.acquisition_s
+            + ir_mask.count_ones() as f64 * self.profile.ir.timing.acquisition_s;
+        match self.call(true, Request::Sense { sonar_mask, ir_mask }, Duration::from_secs_f64(busy))? {
+            Reply::Scan(scan) => {
+                self.bumpers =
+                    BumperState { front: scan.bumper_bits & 1 != 0, back: scan.bumper_bits & 2 != 0 };
+                Ok(scan)
+            }
+            other => Err(unexpected("SENSE", &other)),
+        }
+    }
+}
+
+/// PING `link`; the board must speak version 1 and have `needs`.
+fn check_pong(link: &mut Link, needs: u8) -> DriverResult<()> {
+    match link.request(Request::Ping, Duration::ZERO).map_err(driver_error)? {
+        Reply::Pong { version, caps } => {
+            if version != crate::protocol::PROTOCOL_VERSION {
+                return Err(DriverError::NotSupported("a board speaking another protocol version"));
+            }
+            if caps & needs != needs {
+                return Err(DriverError::Fault(format!(
+                    "{}: the board lacks capabilities 0x{:02X} (it has 0x{caps:02X})",
+                    link.name(),
+                    needs & !caps
+                )));
+            }
+            Ok(())
+        }
+        other => Err(unexpected("PING", &other)),
+    }
+}
+
+fn driver_error(e: LinkError) -> DriverError {
+    match e {
+        LinkError::Lost(why) => DriverError::LinkLost(why),
+        LinkError::Nak(NakReason::Busy) => {
+            DriverError::Busy("the board is busy (a bumper is pressed)".into())
+        }
+        LinkError::Nak(NakReason::NotSupported) => {
+            DriverError::NotSupported("a request this board does not implement")
+        }
+        LinkError::Nak(r) => DriverError::Fault(format!("the board refused: {r}")),
+    }
+}
+
+fn unexpected(what: &str, reply: &Reply) -> DriverError {
+    DriverError::Fault(format!("the board answered {what} with {reply:?}"))
+}
+
+/// Clamp to the i16 the protocol carries.
+fn to_i16(x: f64) -> i16 {
+    x.round().clamp(i16::MIN as f64, i16::MAX as f64) as i16
+}
+
+impl DriveBase for SerialRobot {
+    fn command(&mut self, v_mps: f64, omega_radps: f64) -> DriverResult<()> {
+        if !(v_mps.is_finite() && omega_radps.is_finite()) {
+            return Err(DriverError::Busy("a drive command must be finite".into()));
+        }
+        let request =
+            Request::Drive { v_mm_s: to_i16(v_mps * 1000.0), omega_mrad_s: to_i16(omega_radps * 1000.0) };
+        match self.call(false, request, Duration::ZERO)? {
+            Reply::Ack => Ok(()),
+            other => Err(unexpected("DRIVE", &other)),
+        }
+    }
+
+    fn stop(&mut self) -> DriverResult<()> {
+        // A STOP goes out whatever faults are pending: stopping is always right.
+        let reply = self.drive.request(Request::Stop, Duration::ZERO).map_err(driver_error);
+        self.pending_fault()?;
+        match reply? {
+            Reply::Ack => Ok(()),
+            other => Err(unexpected("STOP", &other)),
+        }
+    }
+
+    fn odometry(&mut self) -> DriverResult<OdometryReading> {
+        let odom = self.read_odom()?;
+        let now = Counters { t_ms: odom.t_ms, left: odom.left_ticks, right: odom.right_ticks };
+        if let Some(before) = self.counters {
+            let d = &self.profile.drive;
+            // The counters wrap: their difference does not.
+            let left = now.left.wrapping_sub(before.left) as f64 / d.ticks_per_m;
+            let right = now.right.wrapping_sub(before.right) as f64 / d.ticks_per_m;
+            let (ds, dtheta) = ((left + right) / 2.0, (right - left) / d.wheel_base_m);
+            self.dead_reckoning.integrate(ds, dtheta);
+            let dt = now.t_ms.wrapping_sub(before.t_ms) as f64 / 1000.0;
+            if dt > 0.0 {
+                self.speed = (ds / dt, dtheta / dt);
+            }
+        }
+        self.counters = Some(now);
+        Ok(OdometryReading {
+            pose: self.dead_reckoning.pose(),
+            distance_m: self.dead_reckoning.distance_m(),
+            v_mps: self.speed.0,
+            omega_radps: self.speed.1,
+        })
+    }
+}
+
+impl SonarRing for SerialRobot {
+    fn count(&self) -> usize {
+        self.profile.sonar.count
+    }
+
+    fn fire(&mut self, mask: u32) -> DriverResult<Vec<Echo>> {
+        let n = self.profile.sonar.count;
+        let mask = (mask & ((1u32 << n) - 1)) as u8;
+        let scan = self.sense(mask, 0)?;
+        Ok((0..n)
+            .map(|i| match scan.sonar_mm[i] {
+                _ if mask & (1 << i) == 0 => Echo::NotFired,
+                SONAR_NOT_FIRED => Echo::NotFired,
+                SONAR_NO_ECHO => Echo::None,
+                mm => Echo::Range(mm as f64 / 1000.0),
+            })
+            .collect())
+    }
+}
+
+impl InfraredArray for SerialRobot {
+    fn count(&self) -> usize {
+        self.profile.ir.count
+    }
+
+    fn fire(&mut self, mask: u32) -> DriverResult<Vec<Option<bool>>> {
+        let n = self.profile.ir.count;
+        let mask = (mask & ((1u32 << n) - 1)) as u8;
+        let scan = self.sense(0, mask)?;
+        Ok((0..n)
+            .map(|i| (mask & scan.ir_fired & (1 << i) != 0).then_some(scan.ir_bits & (1 << i) != 0))
+            .collect())
+    }
+}
+
+impl Bumpers for SerialRobot {
+    fn pressed(&mut self) -> DriverResult<BumperState> {
+        self.sense(0, 0)?;
+        Ok(self.bumpers)
+    }
+}
+
+impl PanUnit for SerialRobot {
+    fn command(&mut self, angle_rad: f64) -> DriverResult<()> {
+        if !angle_rad.is_finite() {
+            return Err(DriverError::Busy("pan angle must be finite".into()));
+        }
+        let angle = angle_rad.clamp(self.profile.pan.min_angle, self.profile.pan.max_angle);
+        match self.call(false, Request::Pan { angle_mrad: to_i16(angle * 1000.0) }, Duration::ZERO)? {
+            Reply::Ack => Ok(()),
+            other => Err(unexpected("PAN", &other)),
+        }
+    }
+
+    fn angle(&mut self) -> DriverResult<f64> {
+        self.read_odom()?;
+        Ok(self.pan_mrad as f64 / 1000.0)
+    }
+}
+
+impl Camera for SerialRobot {
+    fn grab(&mut self) -> DriverResult<GrayImage> {
+        self.camera.grab()
+    }
+
+    fn model(&self) -> &CameraModel {
+        &self.profile.camera
+    }
+}
+
+impl Robot for SerialRobot {
+    fn profile(&self) -> &Profile {
+        &self.profile
+    }
+
+    fn drive(&mut self) -> &mut dyn DriveBase {
+        self
+    }
+
+    fn sonar(&mut self) -> &mut dyn SonarRing {
+        self
+    }
+
+    fn ir(&mut self) -> &mut dyn InfraredArray {
+        self
+    }
+
+    fn bumpers(&mut self) -> &mut dyn Bumpers {
+        self
+    }
+
+    fn pan(&mut self) -> &mut dyn PanUnit {
+        self
+    }
+
+    fn camera(&mut self) -> &mut dyn Camera {
+        self
+    }
+}
