@@ -88,21 +88,27 @@ pub struct Plan {
     pub overrides: Vec<(String, Value)>,
 }
 
-/// One `--set KEY=VALUE`: the value is a bool (`true`, `false`), else an int, else a finite
-/// float, else text. An error when there is no `=`, the key is empty, or the key is
+/// One `--set KEY=VALUE` of an experiment: [`parse_setting`], and an error when the key is
 /// [`FIXED_LEVEL`] (the strategies own it).
 pub fn parse_override(arg: &str) -> Result<(String, Value), String> {
-    let Some((key, text)) = arg.split_once('=') else {
-        return Err(format!("--set `{arg}`: expected KEY=VALUE"));
-    };
-    if key.is_empty() {
-        return Err(format!("--set `{arg}`: the key is empty"));
-    }
+    let (key, value) = parse_setting(arg)?;
     if key == FIXED_LEVEL {
         return Err(format!(
             "--set {FIXED_LEVEL}: the strategies set `{FIXED_LEVEL}` (ans -1, fixed-minimal 0, \
              fixed-richest 2); it cannot be overridden"
         ));
+    }
+    Ok((key, value))
+}
+
+/// One `--set KEY=VALUE`: the value is a bool (`true`, `false`), else an int, else a finite
+/// float, else text. An error when there is no `=` or the key is empty.
+pub fn parse_setting(arg: &str) -> Result<(String, Value), String> {
+    let Some((key, text)) = arg.split_once('=') else {
+        return Err(format!("--set `{arg}`: expected KEY=VALUE"));
+    };
+    if key.is_empty() {
+        return Err(format!("--set `{arg}`: the key is empty"));
     }
     let value = match text {
         "true" => Value::Bool(true),

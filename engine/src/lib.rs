@@ -10,6 +10,7 @@ pub mod dot;
 pub mod error_surface;
 pub mod experiment;
 pub mod expr;
+pub mod hardware;
 mod internal;
 pub mod landmarks;
 pub mod map_eval;

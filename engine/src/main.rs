@@ -169,6 +169,63 @@ enum Command {
         #[command(subcommand)]
         command: ExperimentCommand,
     },
+    /// Run a tree on hardware that speaks PROTOCOL.md, on the wall clock. The world file is the
+    /// prior map (known obstacles, landmarks, mission, start pose); unknown and moving obstacles
+    /// are ignored. Exit 1 when the tree fails or a link is lost, with the reason on stderr.
+    Robot {
+        /// The tree file.
+        tree: PathBuf,
+        /// The prior map and mission (FORMATS.md world file).
+        #[arg(long)]
+        world: PathBuf,
+        /// The drive board's serial device (and the sensor board's, without --sensor-port).
+        #[arg(long, value_name = "DEVICE")]
+        port: String,
+        /// The sensor board's serial device, when it is a board of its own.
+        #[arg(long, value_name = "DEVICE")]
+        sensor_port: Option<String>,
+        /// Camera frames: the PNG files of this directory, in name order, one per grab.
+        #[arg(long, value_name = "DIR")]
+        camera_dir: Option<PathBuf>,
+        /// Line speed.
+        #[arg(long, default_value_t = 115_200)]
+        baud: u32,
+        /// RTS/CTS flow control (PROTOCOL.md: none by default).
+        #[arg(long)]
+        flow_control: bool,
+        /// End with outcome "timeout" after this many seconds.
+        #[arg(long, default_value_t = 600.0)]
+        max_time: f64,
+        /// Start with blackboard key KEY set to VALUE (repeatable), e.g. `--set
+        /// cycle_budget_s=0.6` on a line slow enough to need it.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// Print one JSON object on stdout.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Serve the simulator over PROTOCOL.md on a serial device or a new pseudo-terminal, as a
+    /// robot's boards would, so that `sparta robot` runs end to end without hardware.
+    SimBoard {
+        /// The world to simulate (all of it: the board is the world).
+        #[arg(long)]
+        world: PathBuf,
+        /// A serial device, or `pty` to make a pseudo-terminal (its path is printed on stdout).
+        #[arg(long, value_name = "DEVICE")]
+        port: String,
+        /// Seed for everything random in the simulation.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Line speed (a device only).
+        #[arg(long, default_value_t = 115_200)]
+        baud: u32,
+        /// Damage this fraction of the bytes, both ways (to test a noisy line), e.g. 0.01.
+        #[arg(long, default_value_t = 0.0)]
+        noise: f64,
+        /// Stop serving after this many seconds (without it: until interrupted).
+        #[arg(long)]
+        max_time: Option<f64>,
+    },
 }
 
 #[derive(Subcommand)]
@@ -413,6 +470,43 @@ fn main() -> ExitCode {
         Command::Profile { command: ProfileCommand::Show { profile, json } } => profile_show(&profile, json),
         Command::World { command: WorldCommand::Check { world, json } } => world_check(&world, json),
         Command::Experiment { command: ExperimentCommand::Ans(args) } => experiment_ans(&args),
+        Command::Robot {
+            tree,
+            world,
+            port,
+            sensor_port,
+            camera_dir,
+            baud,
+            flow_control,
+            max_time,
+            set,
+            json,
+        } => {
+            let overrides: Result<Vec<_>, _> = set.iter().map(|s| experiment::parse_setting(s)).collect();
+            let overrides = match overrides {
+                Ok(o) => o,
+                Err(e) => {
+                    err!("error: {e}");
+                    return ExitCode::from(BAD_INPUT);
+                }
+            };
+            let spec = |path: &str| sparta_engine::hardware::PortSpec {
+                baud,
+                flow_control,
+                ..sparta_engine::hardware::PortSpec::new(path)
+            };
+            let opts = sparta_engine::hardware::RobotOptions {
+                drive_port: spec(&port),
+                sensor_port: sensor_port.as_deref().map(spec),
+                camera_dir,
+                max_time_s: max_time,
+                overrides,
+            };
+            robot(&tree, &world, &opts, json)
+        }
+        Command::SimBoard { world, port, seed, baud, noise, max_time } => {
+            sim_board(&world, &port, seed, baud, noise, max_time)
+        }
         Command::Report { log, out } => report_log(&log, &out),
         Command::Landmark { command } => match command {
             LandmarkCommand::Locate(args) => sparta_engine::vision_cli::locate(&args),
@@ -1258,4 +1352,131 @@ fn experiment_ans(a: &AnsArgs) -> ExitCode {
         out!("{}", serde_json::to_string(&result).unwrap_or_default());
     }
     ExitCode::SUCCESS
+}
+
+/// `sparta robot`: the tree on a PROTOCOL.md robot.
+fn robot(
+    tree_path: &std::path::Path,
+    world: &std::path::Path,
+    opts: &sparta_engine::hardware::RobotOptions,
+    json: bool,
+) -> ExitCode {
+    use sparta_engine::hardware::{ConnectError, connect, run_robot};
+    if !(opts.max_time_s.is_finite() && opts.max_time_s > 0.0) {
+        err!("error: --max-time must be a positive number of seconds");
+        return ExitCode::from(BAD_INPUT);
+    }
+    let program = match load(tree_path) {
+        Ok(p) => Arc::new(p),
+        Err(code) => return code,
+    };
+    let loaded = match load_world(world) {
+        Ok(w) => w,
+        Err(code) => return code,
+    };
+    let mut robot = match connect(&loaded.world, &loaded.profile, opts) {
+        Ok(r) => r,
+        Err(ConnectError::Setup(e)) => {
+            err!("error: {e}");
+            return ExitCode::from(BAD_INPUT);
+        }
+        Err(ConnectError::Board(e)) => {
+            err!("{}: cannot start: {e}", tree_path.display());
+            return ExitCode::FAILURE;
+        }
+    };
+    let r = match run_robot(program, &loaded.world, &mut robot, opts) {
+        Ok(r) => r,
+        Err(e) => {
+            err!("error: {e}");
+            return ExitCode::from(BAD_INPUT);
+        }
+    };
+    if json {
+        out!("{}", serde_json::to_string(&r).unwrap_or_default());
+    } else {
+        let bad: u64 = r.links.iter().map(|l| l.bad_frames).sum();
+        let resent: u64 = r.links.iter().map(|l| l.resent).sum();
+        err!(
+            "{}: {} after {} SID cycles, {:.1} s: {:.2} m by odometry at {:.2} m/s mean, {} bumper stops; link: {} requests resent, {} bad frames dropped",
+            tree_path.display(),
+            r.outcome,
+            r.sid_cycles,
+            r.wall_time_s,
+            r.distance_m,
+            r.mean_speed_mps,
+            r.collisions,
+            resent,
+            bad
+        );
+    }
+    match &r.reason {
+        None => ExitCode::SUCCESS,
+        Some(why) => {
+            err!("{}: {}: {why}", tree_path.display(), r.outcome);
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// `sparta sim-board`: the simulator as a PROTOCOL.md board.
+fn sim_board(
+    world: &std::path::Path,
+    port: &str,
+    seed: u64,
+    baud: u32,
+    noise: f64,
+    max_time: Option<f64>,
+) -> ExitCode {
+    use sparta_engine::hardware::{BoardPort, PortSpec, serve_board};
+    if !(0.0..0.5).contains(&noise) {
+        err!("error: --noise must be a fraction of bytes from 0 to 0.5");
+        return ExitCode::from(BAD_INPUT);
+    }
+    if max_time.is_some_and(|t| !(t.is_finite() && t > 0.0)) {
+        err!("error: --max-time must be a positive number of seconds");
+        return ExitCode::from(BAD_INPUT);
+    }
+    let loaded = match load_world(world) {
+        Ok(w) => w,
+        Err(code) => return code,
+    };
+    let where_ = if port == "pty" {
+        BoardPort::Pty
+    } else {
+        BoardPort::Device(PortSpec { baud, ..PortSpec::new(port) })
+    };
+    let board = match serve_board(loaded.world, loaded.profile, seed, where_, noise) {
+        Ok(b) => b,
+        Err(e) => {
+            err!("error: {e}");
+            return ExitCode::from(BAD_INPUT);
+        }
+    };
+    if port == "pty" {
+        out!("{}", board.robot_path);
+    }
+    err!(
+        "serving {} on {} (PROTOCOL.md v1){}",
+        world.display(),
+        board.robot_path,
+        if noise > 0.0 { format!(", damaging {:.1} % of bytes", noise * 100.0) } else { String::new() }
+    );
+    if let Some(t) = max_time {
+        let control = board.control.clone();
+        std::thread::spawn(move || {
+            std::thread::sleep(std::time::Duration::from_secs_f64(t));
+            control.stop.store(true, std::sync::atomic::Ordering::Relaxed);
+        });
+    }
+    match board.join() {
+        Ok(board) => {
+            err!("{}", sparta_engine::hardware::board_summary(&board));
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            err!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
 }

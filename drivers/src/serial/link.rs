@@ -30,7 +30,17 @@ pub trait Port: Send {
     fn receive(&mut self, buf: &mut [u8], timeout: Duration) -> io::Result<usize>;
 }
 
-impl<T: serialport::SerialPort + ?Sized> Port for Box<T> {
+impl Port for Box<dyn Port> {
+    fn send(&mut self, bytes: &[u8]) -> io::Result<()> {
+        self.as_mut().send(bytes)
+    }
+
+    fn receive(&mut self, buf: &mut [u8], timeout: Duration) -> io::Result<usize> {
+        self.as_mut().receive(buf, timeout)
+    }
+}
+
+impl Port for Box<dyn serialport::SerialPort> {
     fn send(&mut self, bytes: &[u8]) -> io::Result<()> {
         io::Write::write_all(self.as_mut(), bytes)?;
         io::Write::flush(self.as_mut())
@@ -124,6 +134,9 @@ pub struct Link {
     stats: LinkStats,
     faults: Vec<FaultCode>,
     lost: Option<(String, Instant)>,
+    /// Keep the board's watchdog fed: no longer than this between DRIVE, STOP or PING.
+    keepalive: Option<Duration>,
+    fed: Instant,
 }
 
 impl Link {
@@ -139,6 +152,38 @@ impl Link {
             stats: LinkStats::default(),
             faults: Vec::new(),
             lost: None,
+            keepalive: None,
+            fed: Instant::now(),
+        }
+    }
+
+    /// While `Some(d)` (the robot drives), a request that could end more than `d` after the
+    /// last DRIVE, STOP or PING — including each resend of it — is preceded by a PING, so that
+    /// the board's watchdog is fed however long sensing and retries take.
+    pub fn set_keepalive(&mut self, keepalive: Option<Duration>) {
+        self.keepalive = keepalive;
+    }
+
+    pub fn config(&self) -> LinkConfig {
+        self.config
+    }
+
+    /// PING now when the keepalive says the board's watchdog would go hungry during a wait of
+    /// `wait` on another link.
+    pub fn keep_fed(&mut self, wait: Duration) -> Result<(), LinkError> {
+        if self.lost.is_some() {
+            return Ok(());
+        }
+        self.feed_for(wait).map_err(LinkError::Lost)
+    }
+
+    /// PING first when the keepalive says the watchdog would go hungry during a wait of `wait`.
+    fn feed_for(&mut self, wait: Duration) -> Result<(), String> {
+        match self.keepalive {
+            Some(d) if self.fed.elapsed() + wait > d => {
+                self.exchange(Request::Ping, Duration::ZERO).map(|_| ())
+            }
+            _ => Ok(()),
         }
     }
 
@@ -230,11 +275,15 @@ impl Link {
         let seq = self.seq;
         let mut wire = [0u8; MAX_WIRE];
         let bytes = encode(&Frame::request(seq, request), &mut wire);
+        let feeds = matches!(request, Request::Drive { .. } | Request::Stop | Request::Ping);
         let mut heard = false;
         let mut tries = 0;
         while tries <= self.config.retries || (heard && tries < NOISY_TRIES) {
             if tries > 0 {
                 self.stats.resent += 1;
+            }
+            if !feeds {
+                self.feed_for(self.config.timeout + extra)?;
             }
             tries += 1;
             let Some(port) = self.port.as_mut() else { return Err(format!("{}: no port", self.name)) };
@@ -243,6 +292,9 @@ impl Link {
             let (reply, got_bytes) = self.read_until(deadline, Some(seq))?;
             if let Some(reply) = reply {
                 self.stats.requests += 1;
+                if feeds {
+                    self.fed = Instant::now();
+                }
                 return Ok(reply);
             }
             heard |= got_bytes;
@@ -261,8 +313,8 @@ impl Link {
         })
     }
 
-    /// Read frames until `deadline`, or until the reply to `seq` arrives (returned), and
-    /// whether any byte arrived. FAULTs are kept for [`Link::take_faults`]; anything else is
+    /// Read frames until `deadline`, until the reply to `seq` arrives (returned), or until a
+    /// damaged frame does; and whether any byte arrived. FAULTs are kept for [`Link::take_faults`]; anything else is
     /// ignored.
     fn read_until(&mut self, deadline: Instant, seq: Option<u8>) -> Result<(Option<Reply>, bool), String> {
         let mut buf = [0u8; 256];
@@ -272,9 +324,16 @@ impl Link {
             let Some(port) = self.port.as_mut() else { return Err(format!("{}: no port", self.name)) };
             let n = port.receive(&mut buf, wait).map_err(|e| format!("{}: read failed: {e}", self.name))?;
             heard |= n > 0;
-            let mut reply = None;
+            let (mut reply, mut damaged) = (None, false);
             for &b in &buf[..n] {
-                let Some(Ok(frame)) = self.decoder.push(b) else { continue };
+                let frame = match self.decoder.push(b) {
+                    None => continue,
+                    Some(Err(_)) => {
+                        damaged = true;
+                        continue;
+                    }
+                    Some(Ok(frame)) => frame,
+                };
                 match frame.message {
                     Message::Reply(Reply::Fault(code)) => {
                         self.stats.faults += 1;
@@ -286,7 +345,9 @@ impl Link {
                     _ => self.stats.ignored += 1,
                 }
             }
-            if reply.is_some() || Instant::now() >= deadline {
+            // A damaged frame while waiting is most likely the reply: ask again at once rather
+            // than at the deadline (a board answers a repeated request from its last reply).
+            if reply.is_some() || (damaged && seq.is_some()) || Instant::now() >= deadline {
                 return Ok((reply, heard));
             }
         }

@@ -13,7 +13,9 @@ use crate::hal::{
     PanUnit, Robot, SonarRing,
 };
 use crate::profile::{CameraModel, Profile};
-use crate::protocol::{NakReason, Odom, Reply, Request, SCAN_SENSORS, SONAR_NO_ECHO, SONAR_NOT_FIRED, Scan};
+use crate::protocol::{
+    FaultCode, NakReason, Odom, Reply, Request, SCAN_SENSORS, SONAR_NO_ECHO, SONAR_NOT_FIRED, Scan,
+};
 use crate::serial::camera::FrameSource;
 use crate::serial::link::{Link, LinkError};
 use crate::sim::odometry::DeadReckoning;
@@ -34,10 +36,24 @@ pub struct SerialRobot {
     camera: FrameSource,
     dead_reckoning: DeadReckoning,
     counters: Option<Counters>,
+    /// The counters the speed is measured from (at least [`SPEED_WINDOW_MS`] back).
+    speed_from: Option<Counters>,
     speed: (f64, f64),
     pan_mrad: i16,
     bumpers: BumperState,
+    bumper_stops: u32,
 }
+
+/// Speeds are measured over at least this long: two readings a millisecond apart differ by a
+/// tick or none, and a tick per millisecond is 25 mm/s on SPARTA.
+const SPEED_WINDOW_MS: u32 = 50;
+
+/// Keep the board's watchdog (300 ms) fed while the robot drives: a request that may end later
+/// than this after the last DRIVE, STOP or PING is preceded by a PING ([`Link::set_keepalive`]).
+const FEED_WITHIN: Duration = Duration::from_millis(150);
+/// A SENSE asks for at most this much acquisition time: a full SPARTA ring (0.2 s) goes as
+/// several requests, so that a request lost on a noisy line costs a short wait, not a ring.
+const SENSE_CHUNK_S: f64 = 0.06;
 
 impl SerialRobot {
     /// A robot at `start` (the world's start pose) on `drive` and, when the sensors are on a
@@ -66,9 +82,11 @@ impl SerialRobot {
             camera,
             dead_reckoning: DeadReckoning::new(start),
             counters: None,
+            speed_from: None,
             speed: (0.0, 0.0),
             pan_mrad: 0,
             bumpers: BumperState::default(),
+            bumper_stops: 0,
         })
     }
 
@@ -92,6 +110,11 @@ impl SerialRobot {
         std::iter::once(&self.drive).chain(self.sensors.as_ref())
     }
 
+    /// Bumper stops the boards reported so far (contact events).
+    pub fn bumper_stops(&self) -> u32 {
+        self.bumper_stops
+    }
+
     /// Why a link is down, if one is.
     pub fn link_lost(&self) -> Option<String> {
         self.links().find_map(|l| l.lost().map(str::to_owned))
@@ -108,8 +131,17 @@ impl SerialRobot {
     /// reply fail the call, whatever the reply.
     fn call(&mut self, sensors: bool, request: Request, extra: Duration) -> DriverResult<Reply> {
         self.pending_fault()?;
+
+        if sensors && self.sensors.is_some() {
+            // The drive board's watchdog while the sensor board works.
+            self.drive.keep_fed(self.drive.config().timeout + extra).map_err(driver_error)?;
+        }
         let link = if sensors { self.sensor_link() } else { &mut self.drive };
         let reply = link.request(request, extra);
+        if let (Request::Drive { v_mm_s, omega_mrad_s }, Ok(_)) = (request, &reply) {
+            let driving = v_mm_s != 0 || omega_mrad_s != 0;
+            self.drive.set_keepalive(driving.then_some(FEED_WITHIN));
+        }
         self.pending_fault()?;
         reply.map_err(driver_error)
     }
@@ -125,6 +157,7 @@ impl SerialRobot {
         if let Some(s) = self.sensors.as_mut() {
             faults.extend(s.take_faults());
         }
+        self.bumper_stops += faults.iter().filter(|&&f| f == FaultCode::BumperStop).count() as u32;
         match faults.first() {
             Some(f) => Err(DriverError::Fault(format!("the board reported: {f}"))),
             None => Ok(()),
@@ -143,6 +176,35 @@ impl SerialRobot {
 
     /// Fire the sensors in the masks; the board takes their acquisition time to answer.
     fn sense(&mut self, sonar_mask: u8, ir_mask: u8) -> DriverResult<Scan> {
+        // Sonars in chunks of at most SENSE_CHUNK_S of acquisition (one at the least), the
+        // detectors with the first; the replies merged.
+        let per = (SENSE_CHUNK_S / self.profile.sonar.timing.acquisition_s).floor().max(1.0) as u32;
+        let mut chunks: Vec<u8> = vec![];
+        for i in (0..8).filter(|i| sonar_mask & (1 << i) != 0) {
+            match chunks.last_mut() {
+                Some(c) if c.count_ones() < per => *c |= 1 << i,
+                _ => chunks.push(1 << i),
+            }
+        }
+        if chunks.is_empty() {
+            chunks.push(0);
+        }
+        let mut merged = Scan::default();
+        for (k, &chunk) in chunks.iter().enumerate() {
+            let scan = self.sense_once(chunk, if k == 0 { ir_mask } else { 0 })?;
+            for i in (0..8).filter(|i| chunk & (1 << i) != 0) {
+                merged.sonar_mm[i] = scan.sonar_mm[i];
+            }
+            if k == 0 {
+                (merged.ir_bits, merged.ir_fired) = (scan.ir_bits, scan.ir_fired);
+            }
+            (merged.t_ms, merged.bumper_bits) = (scan.t_ms, scan.bumper_bits);
+        }
+        Ok(merged)
+    }
+
+    /// One SENSE request.
+    fn sense_once(&mut self, sonar_mask: u8, ir_mask: u8) -> DriverResult<Scan> {
         let busy = sonar_mask.count_ones() as f64 * self.profile.sonar.timing.acquisition_s
             + ir_mask.count_ones() as f64 * self.profile.ir.timing.acquisition_s;
         match self.call(true, Request::Sense { sonar_mask, ir_mask }, Duration::from_secs_f64(busy))? {
@@ -214,6 +276,7 @@ impl DriveBase for SerialRobot {
     fn stop(&mut self) -> DriverResult<()> {
         // A STOP goes out whatever faults are pending: stopping is always right.
         let reply = self.drive.request(Request::Stop, Duration::ZERO).map_err(driver_error);
+        self.drive.set_keepalive(None);
         self.pending_fault()?;
         match reply? {
             Reply::Ack => Ok(()),
@@ -231,10 +294,18 @@ impl DriveBase for SerialRobot {
             let right = now.right.wrapping_sub(before.right) as f64 / d.ticks_per_m;
             let (ds, dtheta) = ((left + right) / 2.0, (right - left) / d.wheel_base_m);
             self.dead_reckoning.integrate(ds, dtheta);
-            let dt = now.t_ms.wrapping_sub(before.t_ms) as f64 / 1000.0;
-            if dt > 0.0 {
-                self.speed = (ds / dt, dtheta / dt);
+        }
+        match self.speed_from {
+            Some(from) if now.t_ms.wrapping_sub(from.t_ms) >= SPEED_WINDOW_MS => {
+                let d = &self.profile.drive;
+                let left = now.left.wrapping_sub(from.left) as f64 / d.ticks_per_m;
+                let right = now.right.wrapping_sub(from.right) as f64 / d.ticks_per_m;
+                let dt = now.t_ms.wrapping_sub(from.t_ms) as f64 / 1000.0;
+                self.speed = ((left + right) / 2.0 / dt, (right - left) / d.wheel_base_m / dt);
+                self.speed_from = Some(now);
             }
+            Some(_) => {}
+            None => self.speed_from = Some(now),
         }
         self.counters = Some(now);
         Ok(OdometryReading {

@@ -1,0 +1,116 @@
+//! `sparta robot` against the simulator served as a board (`sparta sim-board`'s library side)
+//! on a pseudo-terminal: the hardware path end to end — serial driver, link duties, the tree on
+//! the wall clock — and what a user sees when the board is missing or goes away.
+
+#![cfg(unix)]
+
+use std::path::PathBuf;
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+use sparta_engine::hardware::{BoardPort, serve_board};
+use sparta_engine::world_file::load_world;
+
+fn repo(rel: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..").join(rel)
+}
+
+fn sparta() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_sparta"));
+    c.current_dir(repo(""));
+    c
+}
+
+#[test]
+fn adaptive_nav_reaches_the_dock_in_workspace_1_over_the_serial_link() {
+    let loaded = load_world(&repo("worlds/workspace_1.yaml")).unwrap();
+    let board = serve_board(loaded.world, loaded.profile, 3, BoardPort::Pty, 0.0).unwrap();
+    let out = sparta()
+        .args(["robot", "trees/adaptive_nav.yaml", "--world", "worlds/workspace_1.yaml", "--json", "--port"])
+        .arg(&board.robot_path)
+        .output()
+        .unwrap();
+    let board = board.stop().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    let r: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
+    assert_eq!(r["outcome"], "success", "{r}");
+    assert_eq!(r["collisions"], 0);
+    assert!(r["sid_cycles"].as_u64().unwrap() > 20);
+    assert_eq!(r["links"][0]["losses"], 0);
+    assert_eq!(r["links"][0]["bad_frames"], 0);
+    // The truth, which only the board knows: no contact, and the robot stands at the dock as
+    // well as dead reckoning gets it there (the tree's own target zone, within a metre).
+    let sim = board.sim();
+    assert_eq!(sim.stats().collisions, 0);
+    let m = sim.world().mission.clone().unwrap();
+    let dock = sim.world().landmark(&m.goal_landmark).unwrap().docking_pose(m.dock_distance);
+    let off = (sim.true_pose().translation.vector - dock.translation.vector).norm();
+    assert!(off < 1.0, "{off:.2} m from the docking pose");
+    assert_eq!(board.stats().watchdog_stops, 0);
+}
+
+#[test]
+fn a_board_that_never_answers_ends_the_run_with_exit_1_and_a_reason() {
+    // A pseudo-terminal with nothing behind it: the PING goes unanswered.
+    let (_master, slave) = serialport::TTYPort::pair().unwrap();
+    let path = serialport::SerialPort::name(&slave).unwrap();
+    let t0 = Instant::now();
+    let out = sparta()
+        .args(["robot", "trees/adaptive_nav.yaml", "--world", "worlds/workspace_1.yaml", "--port", &path])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(t0.elapsed() < Duration::from_secs(5));
+    assert!(stderr.contains("cannot start") && stderr.contains("silent"), "{stderr}");
+    assert_eq!(stderr.lines().count(), 1, "one line: {stderr}");
+}
+
+#[test]
+fn a_port_that_does_not_exist_is_bad_input() {
+    let out = sparta()
+        .args([
+            "robot",
+            "trees/adaptive_nav.yaml",
+            "--world",
+            "worlds/workspace_1.yaml",
+            "--port",
+            "/dev/no-such-tty",
+        ])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.starts_with("error: /dev/no-such-tty"), "{stderr}");
+}
+
+#[test]
+fn a_board_that_goes_silent_mid_run_stops_the_mission_within_5_s() {
+    let loaded = load_world(&repo("worlds/workspace_1.yaml")).unwrap();
+    let board = serve_board(loaded.world, loaded.profile, 3, BoardPort::Pty, 0.0).unwrap();
+    let child = sparta()
+        .args(["robot", "trees/adaptive_nav.yaml", "--world", "worlds/workspace_1.yaml", "--port"])
+        .arg(&board.robot_path)
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_secs(3));
+    board.control.mute.store(true, std::sync::atomic::Ordering::Relaxed);
+    let muted = Instant::now();
+    let out = child.wait_with_output().unwrap();
+    let took = muted.elapsed();
+    // The board's watchdog (300 ms) has had its time, and the brakes (0.7 s from 0.7 m/s).
+    std::thread::sleep(Duration::from_millis(1200));
+    let board = board.stop().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(took < Duration::from_secs(5), "{took:?}");
+    let reason = stderr.lines().last().unwrap();
+    assert!(reason.contains("link lost") && reason.contains("silent"), "{stderr}");
+    // Motion commands stopped: at most the one DRIVE and its resends reached the muted board,
+    // and its watchdog has the robot standing.
+    assert!(board.stats().drives_while_muted <= 4, "{:?}", board.stats());
+    assert_eq!(board.stats().watchdog_stops, 1);
+    assert_eq!(board.sim().speed(), 0.0);
+}
