@@ -15,7 +15,7 @@ use sparta_drivers::sim::Sim;
 use sparta_drivers::{Profile, Robot, World};
 
 use crate::runtime::Mission;
-use crate::sim_run::{apply_overrides, publish};
+use crate::sim_run::{apply_overrides, outcome, publish, reason};
 use crate::tree::Program;
 
 /// How a serial port is opened.
@@ -161,14 +161,11 @@ pub fn run_robot(
     mission.shared_mut().prior = Some(PriorMap::from_world(world));
     let start = Instant::now();
     let mut last = start;
-    let (mut dt, mut top, mut lost) = (0.0, 0.0f64, None);
+    let (mut dt, mut lost) = (0.0, None);
     let status = loop {
         let now = start.elapsed().as_secs_f64();
         publish(&mut mission, robot, now, dt);
         let status = mission.tick_on(dt, Some(robot));
-        if let Ok(o) = robot.drive().odometry() {
-            top = top.max(o.v_mps.abs());
-        }
         if status.is_done() {
             break status;
         }
@@ -195,25 +192,15 @@ pub fn run_robot(
     let reading = robot.drive().odometry().ok();
     let distance = reading.map_or(0.0, |o| o.distance_m.abs());
     let pose = reading.map(|o| mission.shared().pose(&o.pose));
-    let reason = match status {
-        Status::Success => None,
-        Status::Failure => Some(lost.unwrap_or_else(|| {
-            mission.trace().notes.last().map_or_else(|| "the tree failed".to_owned(), |(_, n)| n.clone())
-        })),
-        Status::Running => Some(format!("time limit of {} s reached", opts.max_time_s)),
-    };
+    let reason = lost.or_else(|| reason(&mission, status, opts.max_time_s));
     let links = robot.links().map(|l| LinkReport::of(l.name(), l.stats())).collect();
     Ok(RobotReport {
-        outcome: match status {
-            Status::Success => "success",
-            Status::Failure => "failure",
-            Status::Running => "timeout",
-        },
+        outcome: outcome(status),
         sim_time_s: t,
         sid_cycles: mission.ticks(),
         distance_m: distance,
         mean_speed_mps: if t > 0.0 { distance / t } else { 0.0 },
-        top_speed_mps: top,
+        top_speed_mps: robot.top_speed(),
         collisions: robot.bumper_stops(),
         min_clearance_m: None,
         final_position_error_m: None,

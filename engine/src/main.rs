@@ -855,11 +855,7 @@ fn run(
     if !status.is_done() {
         mission.halt_all();
     }
-    let outcome = match status {
-        Status::Success => "success",
-        Status::Failure => "failure",
-        Status::Running => "timeout",
-    };
+    let outcome = sparta_engine::sim_run::outcome(status);
     if json {
         out!(
             "{}",

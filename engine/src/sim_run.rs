@@ -215,24 +215,14 @@ pub fn run(
         None => (None, None),
     };
     let t = sim.time();
-    let reason = match status {
-        Status::Success => None,
-        Status::Failure => Some(
-            mission.trace().notes.last().map_or_else(|| "the tree failed".to_owned(), |(_, n)| n.clone()),
-        ),
-        Status::Running => Some(format!("time limit of {} s reached", opts.max_time_s)),
-    };
+    let reason = reason(&mission, status, opts.max_time_s);
     let goal_blocked = mission
         .blackboard()
         .layout()
         .key("goal_blocked")
         .map(|k| matches!(mission.blackboard().get(k), Some(Value::Bool(true))));
     Ok(RunReport {
-        outcome: match status {
-            Status::Success => "success",
-            Status::Failure => "failure",
-            Status::Running => "timeout",
-        },
+        outcome: outcome(status),
         sim_time_s: t,
         sid_cycles: mission.ticks(),
         distance_m: stats.distance_m,
@@ -251,6 +241,26 @@ pub fn run(
         reason,
         goal_blocked,
     })
+}
+
+/// A run's `outcome` key: how the tree ended (still running = the time limit came first).
+pub fn outcome(status: Status) -> &'static str {
+    match status {
+        Status::Success => "success",
+        Status::Failure => "failure",
+        Status::Running => "timeout",
+    }
+}
+
+/// Why a run did not succeed: the tree's last note, or the time limit of `max_time_s`.
+pub fn reason(mission: &Mission, status: Status, max_time_s: f64) -> Option<String> {
+    match status {
+        Status::Success => None,
+        Status::Failure => Some(
+            mission.trace().notes.last().map_or_else(|| "the tree failed".to_owned(), |(_, n)| n.clone()),
+        ),
+        Status::Running => Some(format!("time limit of {max_time_s} s reached")),
+    }
 }
 
 /// The pose estimate the tree navigates by: the simulator's dead reckoning as `localize` has

@@ -23,6 +23,8 @@ use crate::sim::Sim;
 
 /// The board's watchdog: moving with no DRIVE, STOP or PING for this long stops the motors.
 pub const WATCHDOG: Duration = Duration::from_millis(300);
+/// The errno a pseudo-terminal's master reads while no slave is open.
+const EIO: i32 = 5;
 /// How often the board steps the simulation while idle.
 const TICK: Duration = Duration::from_millis(5);
 
@@ -101,7 +103,7 @@ impl SimBoard {
             let n = match port.receive(&mut buf, TICK) {
                 Ok(n) => n,
                 // No one on the other end (yet): a pseudo-terminal without its slave open.
-                Err(e) if e.raw_os_error() == Some(5) => {
+                Err(e) if e.raw_os_error() == Some(EIO) => {
                     std::thread::sleep(TICK);
                     0
                 }

@@ -42,34 +42,41 @@ impl Port for Box<dyn Port> {
 
 impl Port for Box<dyn serialport::SerialPort> {
     fn send(&mut self, bytes: &[u8]) -> io::Result<()> {
-        io::Write::write_all(self.as_mut(), bytes)?;
-        io::Write::flush(self.as_mut())
+        serial_send(self.as_mut(), bytes)
     }
 
     fn receive(&mut self, buf: &mut [u8], timeout: Duration) -> io::Result<usize> {
-        self.set_timeout(timeout)?;
-        match io::Read::read(self.as_mut(), buf) {
-            Ok(n) => Ok(n),
-            Err(e) if e.kind() == io::ErrorKind::TimedOut || e.kind() == io::ErrorKind::WouldBlock => Ok(0),
-            Err(e) => Err(e),
-        }
+        serial_receive(self.as_mut(), buf, timeout)
     }
 }
 
 #[cfg(unix)]
 impl Port for serialport::TTYPort {
     fn send(&mut self, bytes: &[u8]) -> io::Result<()> {
-        io::Write::write_all(self, bytes)?;
-        io::Write::flush(self)
+        serial_send(self, bytes)
     }
 
     fn receive(&mut self, buf: &mut [u8], timeout: Duration) -> io::Result<usize> {
-        serialport::SerialPort::set_timeout(self, timeout)?;
-        match io::Read::read(self, buf) {
-            Ok(n) => Ok(n),
-            Err(e) if e.kind() == io::ErrorKind::TimedOut || e.kind() == io::ErrorKind::WouldBlock => Ok(0),
-            Err(e) => Err(e),
-        }
+        serial_receive(self, buf, timeout)
+    }
+}
+
+fn serial_send<S: serialport::SerialPort + ?Sized>(port: &mut S, bytes: &[u8]) -> io::Result<()> {
+    port.write_all(bytes)?;
+    port.flush()
+}
+
+/// A read with the port's timeout set to `timeout`; a timeout is 0 bytes, not an error.
+fn serial_receive<S: serialport::SerialPort + ?Sized>(
+    port: &mut S,
+    buf: &mut [u8],
+    timeout: Duration,
+) -> io::Result<usize> {
+    port.set_timeout(timeout)?;
+    match port.read(buf) {
+        Ok(n) => Ok(n),
+        Err(e) if e.kind() == io::ErrorKind::TimedOut || e.kind() == io::ErrorKind::WouldBlock => Ok(0),
+        Err(e) => Err(e),
     }
 }
 
@@ -164,17 +171,13 @@ impl Link {
         self.keepalive = keepalive;
     }
 
-    pub fn config(&self) -> LinkConfig {
-        self.config
-    }
-
-    /// PING now when the keepalive says the board's watchdog would go hungry during a wait of
-    /// `wait` on another link.
-    pub fn keep_fed(&mut self, wait: Duration) -> Result<(), LinkError> {
+    /// PING now when the keepalive says the board's watchdog would go hungry while another
+    /// link waits for a request that takes `extra` beyond the timeout.
+    pub fn keep_fed(&mut self, extra: Duration) -> Result<(), LinkError> {
         if self.lost.is_some() {
             return Ok(());
         }
-        self.feed_for(wait).map_err(LinkError::Lost)
+        self.feed_for(self.config.timeout + extra).map_err(LinkError::Lost)
     }
 
     /// PING first when the keepalive says the watchdog would go hungry during a wait of `wait`.
@@ -314,8 +317,8 @@ impl Link {
     }
 
     /// Read frames until `deadline`, until the reply to `seq` arrives (returned), or until a
-    /// damaged frame does; and whether any byte arrived. FAULTs are kept for [`Link::take_faults`]; anything else is
-    /// ignored.
+    /// damaged frame does; and whether any byte arrived. FAULTs are kept for
+    /// [`Link::take_faults`]; anything else is ignored.
     fn read_until(&mut self, deadline: Instant, seq: Option<u8>) -> Result<(Option<Reply>, bool), String> {
         let mut buf = [0u8; 256];
         let mut heard = false;

@@ -39,6 +39,8 @@ pub struct SerialRobot {
     /// The counters the speed is measured from (at least [`SPEED_WINDOW_MS`] back).
     speed_from: Option<Counters>,
     speed: (f64, f64),
+    /// The fastest forward speed measured so far, m/s.
+    top_speed: f64,
     pan_mrad: i16,
     bumpers: BumperState,
     bumper_stops: u32,
@@ -84,6 +86,7 @@ impl SerialRobot {
             counters: None,
             speed_from: None,
             speed: (0.0, 0.0),
+            top_speed: 0.0,
             pan_mrad: 0,
             bumpers: BumperState::default(),
             bumper_stops: 0,
@@ -110,6 +113,11 @@ impl SerialRobot {
         std::iter::once(&self.drive).chain(self.sensors.as_ref())
     }
 
+    /// The fastest forward speed the wheel counters showed so far, m/s.
+    pub fn top_speed(&self) -> f64 {
+        self.top_speed
+    }
+
     /// Bumper stops the boards reported so far (contact events).
     pub fn bumper_stops(&self) -> u32 {
         self.bumper_stops
@@ -130,11 +138,10 @@ impl SerialRobot {
     /// Ask the drive board (`sensors` false) or the sensor board: FAULTs that came before the
     /// reply fail the call, whatever the reply.
     fn call(&mut self, sensors: bool, request: Request, extra: Duration) -> DriverResult<Reply> {
-        self.pending_fault()?;
-
+        self.poll_faults()?;
         if sensors && self.sensors.is_some() {
             // The drive board's watchdog while the sensor board works.
-            self.drive.keep_fed(self.drive.config().timeout + extra).map_err(driver_error)?;
+            self.drive.keep_fed(extra).map_err(driver_error)?;
         }
         let link = if sensors { self.sensor_link() } else { &mut self.drive };
         let reply = link.request(request, extra);
@@ -142,17 +149,22 @@ impl SerialRobot {
             let driving = v_mm_s != 0 || omega_mrad_s != 0;
             self.drive.set_keepalive(driving.then_some(FEED_WITHIN));
         }
+        // The request read everything up to its reply: what came is collected already.
         self.pending_fault()?;
         reply.map_err(driver_error)
     }
 
-    /// A FAULT a board sent since the last call (what has arrived is read first), as the error
-    /// this call fails with.
-    fn pending_fault(&mut self) -> DriverResult<()> {
+    /// [`SerialRobot::pending_fault`] after reading what has arrived since the last request.
+    fn poll_faults(&mut self) -> DriverResult<()> {
         self.drive.poll();
         if let Some(s) = self.sensors.as_mut() {
             s.poll();
         }
+        self.pending_fault()
+    }
+
+    /// A FAULT the links collected since the last call, as the error this call fails with.
+    fn pending_fault(&mut self) -> DriverResult<()> {
         let mut faults = self.drive.take_faults();
         if let Some(s) = self.sensors.as_mut() {
             faults.extend(s.take_faults());
@@ -201,6 +213,15 @@ impl SerialRobot {
             (merged.t_ms, merged.bumper_bits) = (scan.t_ms, scan.bumper_bits);
         }
         Ok(merged)
+    }
+
+    /// How far the base centre went (Δs) and turned (Δθ) between two readings of the counters,
+    /// which wrap (their difference does not).
+    fn motion(&self, from: Counters, to: Counters) -> (f64, f64) {
+        let d = &self.profile.drive;
+        let left = to.left.wrapping_sub(from.left) as f64 / d.ticks_per_m;
+        let right = to.right.wrapping_sub(from.right) as f64 / d.ticks_per_m;
+        ((left + right) / 2.0, (right - left) / d.wheel_base_m)
     }
 
     /// One SENSE request.
@@ -288,20 +309,15 @@ impl DriveBase for SerialRobot {
         let odom = self.read_odom()?;
         let now = Counters { t_ms: odom.t_ms, left: odom.left_ticks, right: odom.right_ticks };
         if let Some(before) = self.counters {
-            let d = &self.profile.drive;
-            // The counters wrap: their difference does not.
-            let left = now.left.wrapping_sub(before.left) as f64 / d.ticks_per_m;
-            let right = now.right.wrapping_sub(before.right) as f64 / d.ticks_per_m;
-            let (ds, dtheta) = ((left + right) / 2.0, (right - left) / d.wheel_base_m);
+            let (ds, dtheta) = self.motion(before, now);
             self.dead_reckoning.integrate(ds, dtheta);
         }
         match self.speed_from {
             Some(from) if now.t_ms.wrapping_sub(from.t_ms) >= SPEED_WINDOW_MS => {
-                let d = &self.profile.drive;
-                let left = now.left.wrapping_sub(from.left) as f64 / d.ticks_per_m;
-                let right = now.right.wrapping_sub(from.right) as f64 / d.ticks_per_m;
+                let (ds, dtheta) = self.motion(from, now);
                 let dt = now.t_ms.wrapping_sub(from.t_ms) as f64 / 1000.0;
-                self.speed = ((left + right) / 2.0 / dt, (right - left) / d.wheel_base_m / dt);
+                self.speed = (ds / dt, dtheta / dt);
+                self.top_speed = self.top_speed.max(self.speed.0.abs());
                 self.speed_from = Some(now);
             }
             Some(_) => {}
