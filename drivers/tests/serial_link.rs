@@ -23,6 +23,13 @@ fn room() -> World {
     w
 }
 
+/// The room with SPARTA's dead-reckoning error (15 % of distance).
+fn room_with_drift() -> World {
+    let mut w = room();
+    w.robot.odometry_error = Some(0.15);
+    w
+}
+
 /// A board serving `world` on one end of a pseudo-terminal pair, in a thread.
 struct Board {
     control: Arc<BoardControl>,
@@ -197,4 +204,28 @@ fn a_bumper_stop_is_reported_and_driving_on_into_it_is_refused() {
     robot.drive().command(-0.1, 0.0).unwrap();
     let (_, stats) = board.stop();
     assert_eq!(stats.bumper_stops, 1);
+}
+
+#[test]
+fn the_speed_from_the_wheel_counters_is_the_base_s_not_noise() {
+    // Dead reckoning drifts (15 % of distance), but encoders count wheel turns: the speed the
+    // host measures from them follows the base. Turning on the spot at 0.3 rad/s the base does
+    // not move forward, so a navigation leaf waiting for the robot to settle sees it settle.
+    let world = room_with_drift();
+    let (port, board) = board(world.clone());
+    let mut robot = robot(Box::new(port), &world);
+    let t0 = Instant::now();
+    let mut worst: f64 = 0.0;
+    while t0.elapsed() < Duration::from_millis(1500) {
+        robot.drive().command(0.0, 0.3).unwrap();
+        std::thread::sleep(Duration::from_millis(60));
+        let r = robot.drive().odometry().unwrap();
+        if t0.elapsed() > Duration::from_millis(300) {
+            worst = worst.max(r.v_mps.abs());
+            assert!((r.omega_radps - 0.3).abs() < 0.1, "turning at {} rad/s", r.omega_radps);
+        }
+    }
+    robot.drive().stop().unwrap();
+    board.stop();
+    assert!(worst < 0.02, "forward speed {worst:.3} m/s while turning on the spot");
 }

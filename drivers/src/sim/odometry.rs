@@ -194,6 +194,14 @@ impl OdometryModel {
         self.drift_radpm
     }
 
+    /// The step as wheel encoders count it: (Δs, Δθ) with this run's systematic errors only,
+    /// ((1 + k) Δs, Δθ + b Δs). Encoders count wheel turns; the random slip of [`Self::step`]
+    /// is white at every scale, so counts that carried it would make any speed measured from
+    /// them noise (tens of cm/s over 50 ms at 15 % error), where a real encoder reads zero.
+    pub fn systematic(&self, true_ds: f64, true_dtheta: f64) -> (f64, f64) {
+        ((1.0 + self.scale_error) * true_ds, true_dtheta + self.drift_radpm * true_ds)
+    }
+
     /// What the wheels report, (Δŝ, Δθ̂), for a true step of `true_ds` metres forward and
     /// `true_dtheta` radians turned (module doc).
     pub fn step(&mut self, true_ds: f64, true_dtheta: f64) -> (f64, f64) {

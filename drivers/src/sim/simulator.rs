@@ -131,7 +131,8 @@ pub struct Sim {
     bumpers: BumperState,
     in_contact: bool,
     scene: Scene,
-    /// What the wheel encoders measured, left and right, metres (odometry's errors included).
+    /// What the wheel encoders counted, left and right, metres (the systematic odometry errors
+    /// included, [`super::odometry::OdometryModel::systematic`]).
     wheels_m: (f64, f64),
 }
 
@@ -198,8 +199,10 @@ impl Sim {
     }
 
     /// How far the left and right wheel have rolled by their encoders, metres: what a drive
-    /// board counts in ticks (the odometry model's errors included, so dead reckoning from them
-    /// drifts as [`Sim::estimated_pose`] does).
+    /// board counts in ticks. They carry the run's systematic odometry errors (scale and heading
+    /// drift, most of the error: `odometry.random_share` is the rest), not the per-step random
+    /// slip, which would make the speed measured from them noise; so dead reckoning from them
+    /// drifts like, but less than, [`Sim::estimated_pose`].
     pub fn wheel_travel_m(&self) -> (f64, f64) {
         self.wheels_m
     }
@@ -305,9 +308,10 @@ impl Sim {
         self.stats.min_clearance_m = self.stats.min_clearance_m.min(gap);
         let (mds, mdth) = self.odometry.step(ds, dth);
         self.estimate.integrate(mds, mdth);
+        let (eds, edth) = self.odometry.systematic(ds, dth);
         let half_base = self.profile.drive.wheel_base_m / 2.0;
-        self.wheels_m.0 += mds - mdth * half_base;
-        self.wheels_m.1 += mds + mdth * half_base;
+        self.wheels_m.0 += eds - edth * half_base;
+        self.wheels_m.1 += eds + edth * half_base;
         self.pose = pose;
         self.motion = motion;
         self.stats.distance_m += ds.abs();
