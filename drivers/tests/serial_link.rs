@@ -229,3 +229,99 @@ fn the_speed_from_the_wheel_counters_is_the_base_s_not_noise() {
     board.stop();
     assert!(worst < 0.02, "forward speed {worst:.3} m/s while turning on the spot");
 }
+
+/// What a [`ScriptedBoard`] does with one frame it is sent.
+#[derive(Debug, Clone, Copy)]
+enum Answer {
+    /// Reply PONG.
+    Pong,
+    /// Reply PONG with one byte damaged.
+    Damaged,
+    /// Nothing (the request was lost on its way).
+    Silent,
+}
+
+/// A board that answers PINGs as scripted, one answer per request frame it receives, and
+/// records what the host wrote.
+struct ScriptedBoard {
+    script: std::collections::VecDeque<Answer>,
+    decoder: sparta_drivers::protocol::FrameDecoder,
+    inbox: Vec<u8>,
+    written: Arc<std::sync::Mutex<Vec<Vec<u8>>>>,
+}
+
+impl Port for ScriptedBoard {
+    fn send(&mut self, bytes: &[u8]) -> std::io::Result<()> {
+        use sparta_drivers::protocol::{Frame, MAX_WIRE, Reply, encode};
+        self.written.lock().unwrap().push(bytes.to_vec());
+        for &b in bytes {
+            let Some(Ok(frame)) = self.decoder.push(b) else { continue };
+            let mut wire = [0u8; MAX_WIRE];
+            let reply = encode(&Frame::reply(frame.seq, Reply::Pong { version: 1, caps: 0x0F }), &mut wire);
+            match self.script.pop_front().unwrap_or(Answer::Pong) {
+                Answer::Pong => self.inbox.extend_from_slice(reply),
+                Answer::Damaged => {
+                    let mut bad = reply.to_vec();
+                    bad[1] ^= 0x40;
+                    self.inbox.extend_from_slice(&bad);
+                }
+                Answer::Silent => {}
+            }
+        }
+        Ok(())
+    }
+
+    fn receive(&mut self, buf: &mut [u8], timeout: Duration) -> std::io::Result<usize> {
+        if self.inbox.is_empty() {
+            std::thread::sleep(timeout.min(Duration::from_millis(1)));
+            return Ok(0);
+        }
+        let n = self.inbox.len().min(buf.len());
+        buf[..n].copy_from_slice(&self.inbox[..n]);
+        self.inbox.drain(..n);
+        Ok(n)
+    }
+}
+
+fn scripted(script: &[Answer]) -> (Link, Arc<std::sync::Mutex<Vec<Vec<u8>>>>) {
+    let written = Arc::new(std::sync::Mutex::new(Vec::new()));
+    let board = ScriptedBoard {
+        script: script.iter().copied().collect(),
+        decoder: sparta_drivers::protocol::FrameDecoder::new(),
+        inbox: Vec::new(),
+        written: written.clone(),
+    };
+    (Link::new("scripted", Box::new(board), LinkConfig::default()), written)
+}
+
+#[test]
+fn a_resend_starts_with_a_delimiter_and_a_first_send_does_not() {
+    use sparta_drivers::protocol::Request;
+    let (mut link, written) = scripted(&[Answer::Silent]);
+    link.request(Request::Ping, Duration::ZERO).unwrap();
+    let written = written.lock().unwrap();
+    // The first frame, then the flush and the same frame again (its `seq` too).
+    assert_eq!(written.len(), 3, "{written:?}");
+    assert_ne!(written[0][0], 0);
+    assert_eq!(written[1], [0]);
+    assert_eq!(written[2], written[0]);
+    assert_eq!(link.stats().resent, 1);
+}
+
+#[test]
+fn on_a_noisy_line_silence_is_a_damaged_request_and_is_retried_past_the_three_retries() {
+    use Answer::*;
+    use sparta_drivers::protocol::Request;
+    // A damaged reply shows the line is noisy; then five requests in a row are lost on their way.
+    let (mut link, _) = scripted(&[Damaged, Pong, Silent, Silent, Silent, Silent, Silent, Pong]);
+    link.request(Request::Ping, Duration::ZERO).unwrap();
+    link.request(Request::Ping, Duration::ZERO).expect("the board is there: keep asking");
+    assert_eq!(link.stats().resent, 1 + 5);
+    assert_eq!(link.stats().losses, 0);
+    // On a clean line the same silence is a board gone: lost after PROTOCOL.md's 3 retries.
+    let (mut link, _) = scripted(&[Silent, Silent, Silent, Silent, Pong]);
+    let err = link.request(Request::Ping, Duration::ZERO).unwrap_err();
+    assert!(err.to_string().contains("the board is silent"), "{err}");
+    assert_eq!(link.stats().resent, 3);
+    assert_eq!(link.stats().losses, 1);
+}

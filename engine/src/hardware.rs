@@ -90,6 +90,11 @@ pub struct RobotReport {
     pub reason: Option<String>,
     /// The pose estimate at the end, [x, y, heading_deg].
     pub final_pose_estimate: [f64; 3],
+    /// The SID cycles' lengths (μ as it came out: sensing, the links' round trips and resends,
+    /// deciding): the median and the longest, null before a second cycle. What to compare with
+    /// the tree's `cycle_budget_s` on a slow or noisy line.
+    pub median_cycle_s: Option<f64>,
+    pub max_cycle_s: Option<f64>,
     pub links: Vec<LinkReport>,
 }
 
@@ -162,6 +167,7 @@ pub fn run_robot(
     let start = Instant::now();
     let mut last = start;
     let (mut dt, mut lost) = (0.0, None);
+    let mut cycles = Vec::new();
     let status = loop {
         let now = start.elapsed().as_secs_f64();
         publish(&mut mission, robot, now, dt);
@@ -186,10 +192,11 @@ pub fn run_robot(
         }
         dt = last.elapsed().as_secs_f64();
         last = Instant::now();
+        cycles.push(dt);
     };
     let _ = robot.drive().stop();
     let t = start.elapsed().as_secs_f64();
-    let reading = robot.drive().odometry().ok();
+    let reading = robot.drive().odometry().ok().or(robot.last_odometry());
     let distance = reading.map_or(0.0, |o| o.distance_m.abs());
     let pose = reading.map(|o| mission.shared().pose(&o.pose));
     let reason = lost.or_else(|| reason(&mission, status, opts.max_time_s));
@@ -212,6 +219,8 @@ pub fn run_robot(
         final_pose_estimate: pose.map_or([0.0; 3], |p| {
             [p.translation.vector.x, p.translation.vector.y, p.rotation.angle().to_degrees()]
         }),
+        max_cycle_s: cycles.iter().copied().reduce(f64::max),
+        median_cycle_s: crate::experiment::median(cycles),
         links,
     })
 }

@@ -1394,11 +1394,15 @@ fn robot(
         let bad: u64 = r.links.iter().map(|l| l.bad_frames).sum();
         let resent: u64 = r.links.iter().map(|l| l.resent).sum();
         err!(
-            "{}: {} after {} SID cycles, {:.1} s: {:.2} m by odometry at {:.2} m/s mean, {} bumper stops; link: {} requests resent, {} bad frames dropped",
+            "{}: {} after {} SID cycles, {:.1} s (cycles {}): {:.2} m by odometry at {:.2} m/s mean, {} bumper stops; link: {} requests resent, {} bad frames dropped",
             tree_path.display(),
             r.outcome,
             r.sid_cycles,
             r.wall_time_s,
+            match (r.median_cycle_s, r.max_cycle_s) {
+                (Some(m), Some(x)) => format!("{:.0} ms median, {:.0} ms longest", m * 1e3, x * 1e3),
+                _ => "too few to say".to_owned(),
+            },
             r.distance_m,
             r.mean_speed_mps,
             r.collisions,

@@ -114,3 +114,118 @@ fn a_board_that_goes_silent_mid_run_stops_the_mission_within_5_s() {
     assert_eq!(board.stats().watchdog_stops, 1);
     assert_eq!(board.sim().speed(), 0.0);
 }
+
+/// workspace_1 with the robot starting 3 m from the dock, north of the unknown crate: a short
+/// mission, written where the board and `sparta robot` can both read it.
+fn short_workspace(tag: &str) -> PathBuf {
+    let text = std::fs::read_to_string(repo("worlds/workspace_1.yaml")).unwrap();
+    let start = "start: { x: 1.0, y: 1.0, heading_deg: 0 }";
+    assert!(text.contains(start), "workspace_1's start pose moved: update this test");
+    let path = std::env::temp_dir().join(format!("sparta-robot-{tag}-{}.yaml", std::process::id()));
+    std::fs::write(&path, text.replace(start, "start: { x: 6.0, y: 5.0, heading_deg: -15 }")).unwrap();
+    path
+}
+
+#[test]
+fn a_mission_completes_on_a_line_that_damages_1_percent_of_the_bytes_both_ways() {
+    let world = short_workspace("noisy");
+    let loaded = load_world(&world).unwrap();
+    let board = serve_board(loaded.world, loaded.profile, 3, BoardPort::Pty, 0.01).unwrap();
+    // Resends lengthen the cycles past the tree's 0.3 s budget (README, "On a robot").
+    let out = sparta()
+        .args(["robot", "trees/adaptive_nav.yaml", "--json", "--set", "cycle_budget_s=1.5", "--world"])
+        .arg(&world)
+        .arg("--port")
+        .arg(&board.robot_path)
+        .output()
+        .unwrap();
+    let board = board.stop().unwrap();
+    let _ = std::fs::remove_file(&world);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    let r: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
+    assert_eq!(r["outcome"], "success", "{r}");
+    let link = &r["links"][0];
+    // Damage both ways, counted at both ends, survived without losing the link.
+    assert!(link["bad_frames"].as_u64().unwrap() > 10, "{link}");
+    assert!(link["resent"].as_u64().unwrap() > 10, "{link}");
+    assert_eq!(link["losses"], 0, "{link}");
+    assert!(board.stats().bad_frames > 10, "{:?}", board.stats());
+    assert!(r["max_cycle_s"].as_f64().unwrap() > r["median_cycle_s"].as_f64().unwrap());
+    let sim = board.sim();
+    assert_eq!(sim.stats().collisions, 0);
+    let m = sim.world().mission.clone().unwrap();
+    let dock = sim.world().landmark(&m.goal_landmark).unwrap().docking_pose(m.dock_distance);
+    let off = (sim.true_pose().translation.vector - dock.translation.vector).norm();
+    assert!(off < 1.0, "{off:.2} m from the docking pose");
+}
+
+#[test]
+fn a_bumper_pressed_mid_run_stops_the_robot_and_fails_the_run_with_the_reason() {
+    let world = short_workspace("bumper");
+    let loaded = load_world(&world).unwrap();
+    let board = serve_board(loaded.world, loaded.profile, 3, BoardPort::Pty, 0.0).unwrap();
+    let child = sparta()
+        .args(["robot", "trees/adaptive_nav.yaml", "--json", "--world"])
+        .arg(&world)
+        .arg("--port")
+        .arg(&board.robot_path)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_secs(2));
+    board.control.press_front.store(true, std::sync::atomic::Ordering::Relaxed);
+    let out = child.wait_with_output().unwrap();
+    // The brakes' time (0.7 s from 0.7 m/s).
+    std::thread::sleep(Duration::from_millis(1200));
+    let board = board.stop().unwrap();
+    let _ = std::fs::remove_file(&world);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    let reason = stderr.lines().last().unwrap();
+    assert!(reason.contains("bumper"), "{stderr}");
+    let r: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
+    assert_eq!(r["outcome"], "failure", "{r}");
+    assert_eq!(r["collisions"], 1, "the contact is reported: {r}");
+    assert_eq!(r["links"][0]["faults"], 1, "{r}");
+    // The board stopped the motors; the robot stands, and the run never drove it on.
+    assert_eq!(board.stats().bumper_stops, 1);
+    assert_eq!(board.sim().speed(), 0.0);
+}
+
+#[test]
+fn a_host_that_stalls_past_the_watchdog_finds_the_robot_stopped_and_says_so() {
+    let world = short_workspace("watchdog");
+    let loaded = load_world(&world).unwrap();
+    let board = serve_board(loaded.world, loaded.profile, 3, BoardPort::Pty, 0.0).unwrap();
+    let child = sparta()
+        .args(["robot", "trees/adaptive_nav.yaml", "--json", "--world"])
+        .arg(&world)
+        .arg("--port")
+        .arg(&board.robot_path)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_secs(2));
+    // The host freezes (an overloaded computer) while the robot drives: no DRIVE, STOP or PING
+    // reaches the board for 0.6 s.
+    let pid = child.id().to_string();
+    let signal = |s: &str| assert!(Command::new("kill").args([s, &pid]).status().unwrap().success());
+    signal("-STOP");
+    std::thread::sleep(Duration::from_millis(600));
+    signal("-CONT");
+    let out = child.wait_with_output().unwrap();
+    std::thread::sleep(Duration::from_millis(1200));
+    let board = board.stop().unwrap();
+    let _ = std::fs::remove_file(&world);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    let reason = stderr.lines().last().unwrap();
+    assert!(reason.contains("watchdog"), "{stderr}");
+    let r: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
+    assert_eq!(r["outcome"], "failure", "{r}");
+    assert_eq!(board.stats().watchdog_stops, 1, "{:?}", board.stats());
+    assert_eq!(board.sim().speed(), 0.0);
+}

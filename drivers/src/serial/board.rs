@@ -35,6 +35,9 @@ pub struct BoardControl {
     pub stop: AtomicBool,
     /// Read and count requests, answer nothing (a board gone silent).
     pub mute: AtomicBool,
+    /// Hold the front bumper pressed (an obstacle the simulation does not have, or a hand):
+    /// the board stops the motors, sends FAULT 2 and refuses DRIVEs forward while it is held.
+    pub press_front: AtomicBool,
 }
 
 /// What the board saw.
@@ -62,6 +65,8 @@ pub struct SimBoard {
     /// The last request answered: its seq, type and reply.
     last: Option<(u8, u8, Reply)>,
     bumped: bool,
+    /// The front bumper held pressed from outside ([`BoardControl::press_front`]).
+    held_front: bool,
     /// Whether the motors are commanded to move (a DRIVE other than zero, since the last STOP
     /// or safety stop): what the watchdog guards.
     driving: bool,
@@ -80,6 +85,7 @@ impl SimBoard {
             alive: now,
             last: None,
             bumped: false,
+            held_front: false,
             driving: false,
             faults: Vec::new(),
             stats: BoardStats::default(),
@@ -100,6 +106,7 @@ impl SimBoard {
         self.alive = self.started;
         let mut buf = [0u8; 256];
         while !control.stop.load(Ordering::Relaxed) {
+            self.held_front = control.press_front.load(Ordering::Relaxed);
             let n = match port.receive(&mut buf, TICK) {
                 Ok(n) => n,
                 // No one on the other end (yet): a pseudo-terminal without its slave open.
@@ -141,20 +148,19 @@ impl SimBoard {
     pub fn step(&mut self) {
         let target = self.started.elapsed().as_secs_f64();
         self.sim.advance(target - self.sim.time());
-        let faults = &mut self.faults;
         if self.driving && self.alive.elapsed() > WATCHDOG {
             // Once: it moves again only on a new DRIVE.
             let _ = self.sim.stop();
             self.driving = false;
             self.stats.watchdog_stops += 1;
-            faults.push(FaultCode::WatchdogStop);
+            self.faults.push(FaultCode::WatchdogStop);
         }
-        let pressed = self.sim.pressed().map(|b| b.any()).unwrap_or(false);
+        let pressed = self.bumpers().any();
         if pressed && !self.bumped {
             let _ = self.sim.stop();
             self.driving = false;
             self.stats.bumper_stops += 1;
-            faults.push(FaultCode::BumperStop);
+            self.faults.push(FaultCode::BumperStop);
         }
         self.bumped = pressed;
     }
@@ -195,6 +201,9 @@ impl SimBoard {
             }
             Request::Drive { v_mm_s, omega_mrad_s } => {
                 self.alive = Instant::now();
+                if self.held_front && v_mm_s > 0 {
+                    return Reply::Nak(NakReason::Busy);
+                }
                 match DriveBase::command(&mut self.sim, v_mm_s as f64 / 1000.0, omega_mrad_s as f64 / 1000.0)
                 {
                     Ok(()) => {
@@ -266,7 +275,7 @@ impl SimBoard {
                 }
             }
         }
-        let b = self.sim.pressed().unwrap_or_default();
+        let b = self.bumpers();
         scan.bumper_bits = b.front as u8 | (b.back as u8) << 1;
         let until = Instant::now() + Duration::from_secs_f64(busy);
         while Instant::now() < until {
@@ -274,6 +283,15 @@ impl SimBoard {
             self.step();
         }
         Reply::Scan(scan)
+    }
+}
+
+impl SimBoard {
+    /// The bumpers as the board's switches read them: the simulation's contact, or a held one.
+    fn bumpers(&mut self) -> crate::hal::BumperState {
+        let mut b = self.sim.pressed().unwrap_or_default();
+        b.front |= self.held_front;
+        b
     }
 }
 

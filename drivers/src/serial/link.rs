@@ -18,6 +18,10 @@ use crate::protocol::{FaultCode, Frame, FrameDecoder, MAX_WIRE, Message, NakReas
 /// The most times a request is sent while the board answers, but damaged (PROTOCOL.md's
 /// retries count against a silent board).
 pub const NOISY_TRIES: u32 = 12;
+/// A line that delivered a damaged frame this recently is noisy: a request that met silence
+/// was most likely damaged on its way out, and is sent up to [`NOISY_TRIES`] times. A board
+/// that really went silent stays silent past this, and is lost after the retries again.
+const NOISY_FOR: Duration = Duration::from_secs(1);
 /// FAULTs kept until [`Link::take_faults`]; more are counted, not kept.
 const MAX_PENDING_FAULTS: usize = 16;
 
@@ -144,6 +148,8 @@ pub struct Link {
     /// Keep the board's watchdog fed: no longer than this between DRIVE, STOP or PING.
     keepalive: Option<Duration>,
     fed: Instant,
+    /// When the last damaged frame arrived.
+    damaged_at: Option<Instant>,
 }
 
 impl Link {
@@ -161,6 +167,7 @@ impl Link {
             lost: None,
             keepalive: None,
             fed: Instant::now(),
+            damaged_at: None,
         }
     }
 
@@ -281,16 +288,20 @@ impl Link {
         let feeds = matches!(request, Request::Drive { .. } | Request::Stop | Request::Ping);
         let mut heard = false;
         let mut tries = 0;
-        while tries <= self.config.retries || (heard && tries < NOISY_TRIES) {
+        while tries <= self.config.retries || ((heard || self.noisy()) && tries < NOISY_TRIES) {
             if tries > 0 {
                 self.stats.resent += 1;
             }
             if !feeds {
                 self.feed_for(self.config.timeout + extra)?;
             }
-            tries += 1;
             let Some(port) = self.port.as_mut() else { return Err(format!("{}: no port", self.name)) };
-            port.send(bytes).map_err(|e| format!("{}: write failed: {e}", self.name))?;
+            // A resend starts with a delimiter: if noise ate the last one, the board's decoder
+            // holds the damaged bytes, and this frame would be lost with them.
+            let sent =
+                if tries > 0 { port.send(&[0]).and_then(|()| port.send(bytes)) } else { port.send(bytes) };
+            sent.map_err(|e| format!("{}: write failed: {e}", self.name))?;
+            tries += 1;
             let deadline = Instant::now() + self.config.timeout + extra;
             let (reply, got_bytes) = self.read_until(deadline, Some(seq))?;
             if let Some(reply) = reply {
@@ -303,7 +314,7 @@ impl Link {
             heard |= got_bytes;
         }
         let wait = (self.config.timeout + extra).as_millis();
-        Err(if heard {
+        Err(if heard || self.noisy() {
             format!(
                 "{}: no intact reply to {request:?} in {tries} tries of {wait} ms (a noisy line)",
                 self.name
@@ -314,6 +325,11 @@ impl Link {
                 self.name
             )
         })
+    }
+
+    /// Whether the line delivered a damaged frame within [`NOISY_FOR`].
+    fn noisy(&self) -> bool {
+        self.damaged_at.is_some_and(|t| t.elapsed() < NOISY_FOR)
     }
 
     /// Read frames until `deadline`, until the reply to `seq` arrives (returned), or until a
@@ -333,6 +349,7 @@ impl Link {
                     None => continue,
                     Some(Err(_)) => {
                         damaged = true;
+                        self.damaged_at = Some(Instant::now());
                         continue;
                     }
                     Some(Ok(frame)) => frame,

@@ -44,6 +44,7 @@ pub struct SerialRobot {
     pan_mrad: i16,
     bumpers: BumperState,
     bumper_stops: u32,
+    last_reading: Option<OdometryReading>,
 }
 
 /// Speeds are measured over at least this long: two readings a millisecond apart differ by a
@@ -90,6 +91,7 @@ impl SerialRobot {
             pan_mrad: 0,
             bumpers: BumperState::default(),
             bumper_stops: 0,
+            last_reading: None,
         })
     }
 
@@ -121,6 +123,11 @@ impl SerialRobot {
     /// Bumper stops the boards reported so far (contact events).
     pub fn bumper_stops(&self) -> u32 {
         self.bumper_stops
+    }
+
+    /// The last odometry read (what is known of the robot's motion once a link is lost).
+    pub fn last_odometry(&self) -> Option<OdometryReading> {
+        self.last_reading
     }
 
     /// Why a link is down, if one is.
@@ -324,12 +331,14 @@ impl DriveBase for SerialRobot {
             None => self.speed_from = Some(now),
         }
         self.counters = Some(now);
-        Ok(OdometryReading {
+        let reading = OdometryReading {
             pose: self.dead_reckoning.pose(),
             distance_m: self.dead_reckoning.distance_m(),
             v_mps: self.speed.0,
             omega_radps: self.speed.1,
-        })
+        };
+        self.last_reading = Some(reading);
+        Ok(reading)
     }
 }
 
