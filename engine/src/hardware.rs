@@ -61,6 +61,8 @@ pub struct RobotOptions {
     /// The sensor board's port, when it is not the drive board.
     pub sensor_port: Option<PortSpec>,
     pub camera_dir: Option<std::path::PathBuf>,
+    /// A Video4Linux device for the camera (a build with `--features v4l2`).
+    pub camera_device: Option<String>,
     /// End with outcome "timeout" after this many seconds.
     pub max_time_s: f64,
     pub overrides: Vec<(String, sparta_behaviors::Value)>,
@@ -143,14 +145,27 @@ pub fn connect(world: &World, profile: &Profile, opts: &RobotOptions) -> Result<
     let drive = opts.drive_port.link(config).map_err(ConnectError::Setup)?;
     let sensors =
         opts.sensor_port.as_ref().map(|p| p.link(config)).transpose().map_err(ConnectError::Setup)?;
-    let camera = match &opts.camera_dir {
-        Some(dir) => FrameSource::dir(dir).map_err(ConnectError::Setup)?,
-        None => FrameSource::None,
+    let camera = match (&opts.camera_dir, &opts.camera_device) {
+        (Some(dir), _) => FrameSource::dir(dir).map_err(ConnectError::Setup)?,
+        (None, Some(device)) => camera_device(device, profile).map_err(ConnectError::Setup)?,
+        (None, None) => FrameSource::None,
     };
     let mut robot = SerialRobot::new(profile.clone(), world.robot.start, drive, sensors, camera)
         .map_err(ConnectError::Setup)?;
     robot.connect().map_err(|e| ConnectError::Board(e.to_string()))?;
     Ok(robot)
+}
+
+#[cfg(all(feature = "v4l2", target_os = "linux"))]
+fn camera_device(device: &str, profile: &Profile) -> Result<FrameSource, String> {
+    sparta_drivers::serial::v4l2::V4l2Camera::open(device, &profile.camera).map(FrameSource::V4l2)
+}
+
+#[cfg(not(all(feature = "v4l2", target_os = "linux")))]
+fn camera_device(device: &str, _profile: &Profile) -> Result<FrameSource, String> {
+    Err(format!(
+        "{device}: this build has no Video4Linux camera: build with `--features v4l2` (Linux; needs libclang), or use --camera-dir"
+    ))
 }
 
 /// Run `program` on `robot` until the tree finishes, a link is lost, or time runs out; the

@@ -187,6 +187,10 @@ enum Command {
         /// Camera frames: the PNG files of this directory, in name order, one per grab.
         #[arg(long, value_name = "DIR")]
         camera_dir: Option<PathBuf>,
+        /// Camera frames from a Video4Linux device, e.g. /dev/video0 (a build with
+        /// `--features v4l2`), at the profile camera's resolution.
+        #[arg(long, value_name = "DEVICE", conflicts_with = "camera_dir")]
+        camera_device: Option<String>,
         /// Line speed.
         #[arg(long, default_value_t = 115_200)]
         baud: u32,
@@ -476,6 +480,7 @@ fn main() -> ExitCode {
             port,
             sensor_port,
             camera_dir,
+            camera_device,
             baud,
             flow_control,
             max_time,
@@ -499,6 +504,7 @@ fn main() -> ExitCode {
                 drive_port: spec(&port),
                 sensor_port: sensor_port.as_deref().map(spec),
                 camera_dir,
+                camera_device,
                 max_time_s: max_time,
                 overrides,
             };

@@ -229,3 +229,29 @@ fn a_host_that_stalls_past_the_watchdog_finds_the_robot_stopped_and_says_so() {
     assert_eq!(board.stats().watchdog_stops, 1, "{:?}", board.stats());
     assert_eq!(board.sim().speed(), 0.0);
 }
+
+#[test]
+fn camera_options_that_cannot_work_are_bad_input_naming_what() {
+    // A port that opens (nothing need answer: the camera is set up first).
+    let (_master, slave) = serialport::TTYPort::pair().unwrap();
+    let path = serialport::SerialPort::name(&slave).unwrap();
+    let robot = |extra: &[&str]| {
+        let out = sparta()
+            .args(["robot", "trees/adaptive_nav.yaml", "--world", "worlds/workspace_1.yaml"])
+            .args(["--port", &path])
+            .args(extra)
+            .output()
+            .unwrap();
+        (out.status.code(), String::from_utf8_lossy(&out.stderr).into_owned())
+    };
+    let (code, stderr) = robot(&["--camera-dir", "/no/such/frames"]);
+    assert_eq!(code, Some(2), "{stderr}");
+    assert!(stderr.starts_with("error: /no/such/frames"), "{stderr}");
+    let (code, stderr) = robot(&["--camera-dir", "worlds", "--camera-device", "/dev/video0"]);
+    assert_eq!(code, Some(2), "both at once: {stderr}");
+    if !cfg!(feature = "v4l2") {
+        let (code, stderr) = robot(&["--camera-device", "/dev/video0"]);
+        assert_eq!(code, Some(2), "{stderr}");
+        assert!(stderr.contains("/dev/video0") && stderr.contains("--features v4l2"), "{stderr}");
+    }
+}

@@ -7,6 +7,8 @@ pub mod camera;
 pub mod link;
 pub mod noisy;
 pub mod robot;
+#[cfg(all(feature = "v4l2", target_os = "linux"))]
+pub mod v4l2;
 
 pub use camera::FrameSource;
 pub use link::{Link, LinkConfig, LinkError, LinkStats, Port};
