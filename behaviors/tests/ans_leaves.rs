@@ -631,6 +631,39 @@ fn localize_fails_with_a_note_without_a_prior_map_or_a_scan() {
 // ---------------------------------------------------------------------------------------------
 
 #[test]
+fn a_ring_fired_in_groups_places_each_group_from_the_turntable_angle_read_before_it() {
+    // A board asked in chunks of 3: the turntable moves on between them (it reads 0°, then 10°,
+    // then 20°), and the IR detectors fire last (at 30°).
+    let mut bench = Bench::new();
+    let mut sense = bench.leaf("sense", vec![]);
+    let mut bb = bench.blackboard();
+    let mut shared = Shared::default();
+    let mut robot = MockRobot::new().with_sonar_fired_together(3);
+    for deg in [0.0, 10.0, 20.0, 30.0] {
+        robot.push_pan_angle(f64::to_radians(deg));
+    }
+    let (status, note) = tick(&mut *sense, &mut bb, &mut shared, Some(&mut robot), 0.0, false);
+    assert_eq!(status, Success, "{note:?}");
+    let scan = shared.scan.clone().unwrap();
+    let p = Profile::sparta();
+    assert_eq!(scan.sonar.len(), 8);
+    for (i, r) in scan.sonar.iter().enumerate() {
+        let pan = f64::to_radians(10.0 * (i / 3) as f64);
+        assert!(close(r.heading, p.sonar_angle(i) + pan, 1e-12), "sonar {i}");
+    }
+    assert!(close(scan.ir[0].heading, p.ir_angle(0) + 30f64.to_radians(), 1e-12));
+    let fired: Vec<u32> = robot
+        .events()
+        .iter()
+        .filter_map(|e| match e.call {
+            sparta_drivers::mock::Call::FireSonar { mask } => Some(mask),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(fired, [0b111, 0b111000, 0b11000000]);
+}
+
+#[test]
 fn sense_dithers_the_turntable_so_that_every_other_scan_hears_between_the_beams() {
     let mut bench = Bench::new();
     let mut sense = bench.leaf("sense", vec![("dither_deg", float(22.5))]);

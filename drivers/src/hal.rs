@@ -67,6 +67,13 @@ pub trait SonarRing {
     fn count(&self) -> usize;
     /// Fire the sensors whose bit is set in `mask` (bit i = sensor i); one result per sensor.
     fn fire(&mut self, mask: u32) -> DriverResult<Vec<Echo>>;
+    /// How many sensors one [`SonarRing::fire`] fires at the same moment. A ring that takes
+    /// longer to fire more (a board asked in chunks, while the robot and its turntable move)
+    /// says so, and the caller fires it in groups of this many, each placed from the pose and
+    /// turntable angle it was heard from. Default: all of them at once.
+    fn fired_together(&self) -> usize {
+        usize::MAX
+    }
 }
 
 /// The binary infrared detectors.

@@ -138,6 +138,7 @@ pub struct MockRobot {
     odometry: Script<OdometryReading>,
     pan_angles: Script<f64>,
     pan_target: f64,
+    sonar_fired_together: usize,
     fail_next: Vec<(Device, DriverError)>,
     down: Vec<(Device, DriverError)>,
     time_s: f64,
@@ -162,6 +163,7 @@ impl MockRobot {
             odometry: Script::default(),
             pan_angles: Script::default(),
             pan_target: 0.0,
+            sonar_fired_together: usize::MAX,
             fail_next: vec![],
             down: vec![],
             time_s: 0.0,
@@ -172,6 +174,13 @@ impl MockRobot {
     /// Use `profile` (device counts, camera model) instead of `sparta`.
     pub fn with_profile(mut self, profile: Profile) -> Self {
         self.profile = profile;
+        self
+    }
+
+    /// Say that the ring fires `n` sonars at a time ([`SonarRing::fired_together`]), as a board
+    /// asked in chunks does.
+    pub fn with_sonar_fired_together(mut self, n: usize) -> Self {
+        self.sonar_fired_together = n;
         self
     }
 
@@ -396,6 +405,10 @@ impl SonarRing for MockRobot {
             .enumerate()
             .map(|(i, e)| if fired(mask, i) { e } else { Echo::NotFired })
             .collect())
+    }
+
+    fn fired_together(&self) -> usize {
+        self.sonar_fired_together
     }
 }
 

@@ -51,6 +51,29 @@ fn adaptive_nav_reaches_the_dock_in_workspace_1_over_the_serial_link() {
 }
 
 #[test]
+fn adaptive_nav_reaches_the_dock_in_l_corridor_while_the_turntable_dithers_between_chunks() {
+    // On the wall clock the turntable turns while the ring is heard, chunk by chunk: each chunk
+    // must be placed from the angle it was heard at (before, this seed wandered until the time
+    // limit, 9.8 m short).
+    let loaded = load_world(&repo("worlds/l_corridor.yaml")).unwrap();
+    let board = serve_board(loaded.world, loaded.profile, 0, BoardPort::Pty, 0.0).unwrap();
+    let out = sparta()
+        .args(["robot", "trees/adaptive_nav.yaml", "--world", "worlds/l_corridor.yaml", "--json", "--port"])
+        .arg(&board.robot_path)
+        .output()
+        .unwrap();
+    let board = board.stop().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    let sim = board.sim();
+    assert_eq!(sim.stats().collisions, 0);
+    let m = sim.world().mission.clone().unwrap();
+    let dock = sim.world().landmark(&m.goal_landmark).unwrap().docking_pose(m.dock_distance);
+    let off = (sim.true_pose().translation.vector - dock.translation.vector).norm();
+    assert!(off < 1.0, "{off:.2} m from the docking pose");
+}
+
+#[test]
 fn a_board_that_never_answers_ends_the_run_with_exit_1_and_a_reason() {
     // A pseudo-terminal with nothing behind it: the PING goes unanswered.
     let (_master, slave) = serialport::TTYPort::pair().unwrap();

@@ -215,6 +215,22 @@ fn mask(v: Option<&Value>) -> Option<u32> {
     v.and_then(Value::as_i64).and_then(|m| u32::try_from(m).ok())
 }
 
+/// `mask` split into masks of at most `per` sensors each, lowest first; one group (perhaps
+/// empty) when it fits.
+fn sonar_groups(mask: u32, per: usize) -> Vec<u32> {
+    if mask.count_ones() as usize <= per {
+        return vec![mask];
+    }
+    let mut groups: Vec<u32> = vec![];
+    for i in (0..32).filter(|i| mask & (1 << i) != 0) {
+        match groups.last_mut() {
+            Some(g) if (g.count_ones() as usize) < per => *g |= 1 << i,
+            _ => groups.push(1 << i),
+        }
+    }
+    groups
+}
+
 impl Leaf for Sense {
     fn tick(&mut self, ctx: &mut TickCtx<'_>) -> Status {
         let (Some(sonar_mask), Some(ir_mask)) =
@@ -234,16 +250,24 @@ impl Leaf for Sense {
         let correction = ctx.shared.pose_correction;
         let Some(robot) = ctx.robot() else { return Status::Failure };
         let result = (|| {
+            // Each group the ring fires together is placed from the pose and turntable angle
+            // read just before it: on hardware the robot and the turntable move on while later
+            // groups are heard (a simulator fires them all at once: one group).
+            let mut scan = Scan::default();
+            for group in sonar_groups(sonar_mask, robot.sonar().fired_together()) {
+                let pose = correction * robot.drive().odometry()?.pose;
+                let pan = robot.pan().angle()?;
+                let echoes = robot.sonar().fire(group)?;
+                scan.sonar.extend(Scan::from_readings(robot.profile(), &pose, pan, &echoes, &[]).sonar);
+            }
             let pose = correction * robot.drive().odometry()?.pose;
             let pan = robot.pan().angle()?;
-            let echoes = robot.sonar().fire(sonar_mask)?;
             let seen = robot.ir().fire(ir_mask)?;
+            scan.ir = Scan::from_readings(robot.profile(), &pose, pan, &[], &seen).ir;
             if let Some(angle) = dither_to {
                 robot.pan().command(angle)?;
             }
-            let profile = robot.profile();
-            let scan = Scan::from_readings(profile, &pose, pan, &echoes, &seen);
-            Ok::<_, sparta_drivers::DriverError>((scan, profile.sonar.max_range_m))
+            Ok::<_, sparta_drivers::DriverError>((scan, robot.profile().sonar.max_range_m))
         })();
         match result {
             Ok((scan, max_range)) => {

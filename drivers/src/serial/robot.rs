@@ -193,11 +193,15 @@ impl SerialRobot {
         }
     }
 
+    /// Sonars asked for in one SENSE: at most SENSE_CHUNK_S of acquisition, one at the least.
+    fn sonars_per_sense(&self) -> u32 {
+        (SENSE_CHUNK_S / self.profile.sonar.timing.acquisition_s).floor().clamp(1.0, 8.0) as u32
+    }
+
     /// Fire the sensors in the masks; the board takes their acquisition time to answer.
     fn sense(&mut self, sonar_mask: u8, ir_mask: u8) -> DriverResult<Scan> {
-        // Sonars in chunks of at most SENSE_CHUNK_S of acquisition (one at the least), the
-        // detectors with the first; the replies merged.
-        let per = (SENSE_CHUNK_S / self.profile.sonar.timing.acquisition_s).floor().max(1.0) as u32;
+        // Sonars in chunks of sonars_per_sense, the detectors with the first; the replies merged.
+        let per = self.sonars_per_sense();
         let mut chunks: Vec<u8> = vec![];
         for i in (0..8).filter(|i| sonar_mask & (1 << i) != 0) {
             match chunks.last_mut() {
@@ -359,6 +363,10 @@ impl SonarRing for SerialRobot {
                 mm => Echo::Range(mm as f64 / 1000.0),
             })
             .collect())
+    }
+
+    fn fired_together(&self) -> usize {
+        self.sonars_per_sense() as usize
     }
 }
 
