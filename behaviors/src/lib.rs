@@ -11,6 +11,7 @@
 pub mod ans;
 pub mod blackboard;
 pub mod fusion;
+pub mod hybrid;
 pub mod leaf;
 pub mod leaves;
 pub mod nav;

@@ -104,6 +104,19 @@ pub struct Odometry {
     pub random_share: f64,
 }
 
+/// The visual servo's gains and saturations (eq. 5.33).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Servo {
+    /// K_a: turn rate per radian of the landmark's bearing, 1/s.
+    pub k_angle: f64,
+    /// K_d: speed per metre of distance still to go, 1/s.
+    pub k_distance: f64,
+    pub max_speed_mps: f64,
+    pub max_turn_radps: f64,
+    /// Docked when the distance is within this of the target, metres.
+    pub tolerance_m: f64,
+}
+
 /// Everything that describes one robot.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Profile {
@@ -122,6 +135,7 @@ pub struct Profile {
     /// Farthest distance at which the camera finds and measures a landmark, metres: what makes
     /// two landmark sites "visible" to each other for placement.
     pub landmark_range_m: f64,
+    pub servo: Servo,
 }
 
 /// How a field's value is stored and shown.
@@ -240,6 +254,11 @@ fields! {
     "landmark.strip_width_m" => landmark.strip_width: Number, "m", DISS, "white strip width";
     "landmark.secondary_radius_m" => landmark.secondary_radius: Number, "m", DISS, "white secondary disk radius";
     "landmark.secondary_offset_m" => landmark.secondary_offset: Number, "m", DISS, "secondary disk in front of the primary plane";
+    "servo.k_angle" => servo.k_angle: Number, "1/s", "default: turns out an 8° bearing at 8°/s", "K_a (eq. 5.33): turn rate per radian of bearing";
+    "servo.k_distance" => servo.k_distance: Number, "1/s", "default", "K_d (eq. 5.33): speed per metre still to go";
+    "servo.max_speed_mps" => servo.max_speed_mps: Number, "m/s", "default: a frame every 0.3 s (3.2 frames/s, §5.7) moves the image little", "servo speed saturation";
+    "servo.max_turn_deg" => servo.max_turn_radps: Degrees, "°/s", "default", "servo turn-rate saturation";
+    "servo.tolerance_m" => servo.tolerance_m: Number, "m", "default", "docked when |D − D_T| is within this";
     "landmark.detect_range_m" => landmark_range_m: Number, "m", "default: the vision suite's farthest distance (D ≤ 4 m, where the strip is still 2fR/D = 75 px tall at f = 600 px)", "landmark detection range (placement's visibility edges)";
 }
 
@@ -295,6 +314,13 @@ impl Profile {
             odometry: Odometry { error_fraction: 0.15, random_share: 0.2 },
             landmark: LandmarkGeometry::default(),
             landmark_range_m: 4.0,
+            servo: Servo {
+                k_angle: 1.0,
+                k_distance: 0.5,
+                max_speed_mps: 0.15,
+                max_turn_radps: deg(15.0),
+                tolerance_m: 0.005,
+            },
         }
     }
 
@@ -323,6 +349,11 @@ impl Profile {
             ("camera.fy", self.camera.fy),
             ("landmark.detect_range_m", self.landmark_range_m),
             ("landmark.primary_radius_m", self.landmark.primary_radius),
+            ("servo.k_angle", self.servo.k_angle),
+            ("servo.k_distance", self.servo.k_distance),
+            ("servo.max_speed_mps", self.servo.max_speed_mps),
+            ("servo.max_turn_deg", self.servo.max_turn_radps),
+            ("servo.tolerance_m", self.servo.tolerance_m),
         ];
         for f in FIELDS {
             let v = self.get(f.path).unwrap_or(f64::NAN);
