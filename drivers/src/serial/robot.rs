@@ -45,6 +45,8 @@ pub struct SerialRobot {
     bumpers: BumperState,
     bumper_stops: u32,
     last_reading: Option<OdometryReading>,
+    /// When the last ODOM reply came ([`ODOM_FRESH`]).
+    odom_at: Option<std::time::Instant>,
 }
 
 /// Speeds are measured over at least this long: two readings a millisecond apart differ by a
@@ -57,6 +59,9 @@ const FEED_WITHIN: Duration = Duration::from_millis(150);
 /// A SENSE asks for at most this much acquisition time: a full SPARTA ring (0.2 s) goes as
 /// several requests, so that a request lost on a noisy line costs a short wait, not a ring.
 const SENSE_CHUNK_S: f64 = 0.06;
+/// The turntable angle read this soon after an ODOM exchange is that exchange's (a leaf reads the
+/// pose and then the pan angle back to back): SPARTA's turntable turns under 0.2° in it.
+const ODOM_FRESH: Duration = Duration::from_millis(2);
 
 impl SerialRobot {
     /// A robot at `start` (the world's start pose) on `drive` and, when the sensors are on a
@@ -92,6 +97,7 @@ impl SerialRobot {
             bumpers: BumperState::default(),
             bumper_stops: 0,
             last_reading: None,
+            odom_at: None,
         })
     }
 
@@ -187,6 +193,7 @@ impl SerialRobot {
         match self.call(false, Request::Odom, Duration::ZERO)? {
             Reply::Odom(o) => {
                 self.pan_mrad = o.pan_mrad;
+                self.odom_at = Some(std::time::Instant::now());
                 Ok(o)
             }
             other => Err(unexpected("ODOM", &other)),
@@ -405,7 +412,10 @@ impl PanUnit for SerialRobot {
     }
 
     fn angle(&mut self) -> DriverResult<f64> {
-        self.read_odom()?;
+        let fresh = self.odom_at.is_some_and(|at| at.elapsed() < ODOM_FRESH);
+        if !fresh {
+            self.read_odom()?;
+        }
         Ok(self.pan_mrad as f64 / 1000.0)
     }
 }
