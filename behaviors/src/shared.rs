@@ -34,10 +34,21 @@ pub struct Shared {
     /// The standard deviation of the pose estimate's position, metres, when a localizer keeps
     /// one (`localize`); without, dead reckoning's e·(distance driven) stands for it.
     pub position_sd_m: Option<f64>,
+    /// The last self-calibration (`calibrate`), and how many there were.
+    pub calibration: Option<Calibration>,
+    pub calibrations: u32,
     nav: Option<NavView>,
     /// Recent echoes nothing settled explains (see [`Shared::movers`]), with the scan number
     /// that heard them.
     movers: Vec<(Heard, u64)>,
+}
+
+/// A self-calibration: the landmark, what the camera saw, and the pose it gave.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Calibration {
+    pub landmark: String,
+    pub sighting: crate::hybrid::calibrate::Sighting,
+    pub pose: Isometry2<f64>,
 }
 
 /// How many fused scans an echo of a mover is remembered.

@@ -227,7 +227,7 @@ pub fn run_robot(
         min_clearance_m: None,
         final_position_error_m: None,
         final_heading_error_deg: None,
-        calibrations: 0,
+        calibrations: mission.shared().calibrations,
         wall_time_s: t,
         speed_law: mission.shared().speed_law.map(|l| l.as_str()),
         reason,

@@ -234,7 +234,7 @@ pub fn run(
         final_position_error_m: pos_err,
         final_heading_error_deg: head_err,
         max_pose_error_m,
-        calibrations: 0,
+        calibrations: mission.shared().calibrations,
         wall_time_s: wall.elapsed().as_secs_f64(),
         seed: opts.seed,
         speed_law: mission.shared().speed_law.map(|l| l.as_str()),

@@ -5,6 +5,7 @@
 //! join as their algorithms land.
 
 pub mod assess;
+pub mod calibrate;
 pub mod core;
 pub mod levels;
 pub mod localize;
@@ -36,6 +37,7 @@ pub fn register_core(registry: &mut Registry) {
         .chain(motion::specs())
         .chain(sensing::specs())
         .chain(assess::specs())
+        .chain(calibrate::specs())
         .chain(levels::specs())
         .chain(localize::specs())
         .chain(navigate::specs())

@@ -227,6 +227,8 @@ mod tests {
             max: P2::new(6.0, 4.0),
             obstacles: vec![],
             goal: None,
+            landmarks: vec![],
+            mission: None,
         };
         (prior.scene(), Profile::sparta())
     }
@@ -396,6 +398,8 @@ mod tests {
             max: P2::new(6.0, 4.0),
             obstacles: vec![Shape::Polygon(box_)],
             goal: None,
+            landmarks: vec![],
+            mission: None,
         }
         .scene();
         let used = |x: f64| {

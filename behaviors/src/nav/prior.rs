@@ -20,6 +20,10 @@ pub struct PriorMap {
     /// The mission's docking pose (on the goal landmark's axis at the docking distance, facing
     /// it), when the world has a mission.
     pub goal: Option<Isometry2<f64>>,
+    /// The landmarks, where they are and which way they face (what self-calibration needs).
+    pub landmarks: Vec<sparta_drivers::world::Landmark>,
+    /// The mission's goal landmark and docking distance, when the world has a mission.
+    pub mission: Option<sparta_drivers::world::MissionSpec>,
 }
 
 impl PriorMap {
@@ -29,7 +33,19 @@ impl PriorMap {
             .mission
             .as_ref()
             .and_then(|m| world.landmark(&m.goal_landmark).map(|l| l.docking_pose(m.dock_distance)));
-        Self { min: world.min, max: world.max, obstacles: world.obstacles.clone(), goal }
+        Self {
+            min: world.min,
+            max: world.max,
+            obstacles: world.obstacles.clone(),
+            goal,
+            landmarks: world.landmarks.clone(),
+            mission: world.mission.clone(),
+        }
+    }
+
+    /// The landmark called `id`.
+    pub fn landmark(&self, id: &str) -> Option<&sparta_drivers::world::Landmark> {
+        self.landmarks.iter().find(|l| l.id == id)
     }
 
     /// The prior map as a scene for the sensor models: walls and known obstacles only.
@@ -96,6 +112,8 @@ mod tests {
             max: P2::new(2.0, 1.0),
             obstacles: vec![Shape::Circle(Circle { center: P2::new(1.0, 0.5), radius: 0.2 })],
             goal: None,
+            landmarks: vec![],
+            mission: None,
         }
     }
 

@@ -1,0 +1,275 @@
+//! `calibrate`: self-calibration at a landmark (SPEC §4, Def. 5.1; §5.9 (i) and (iii)). The
+//! robot stands, turns its camera to where the landmark should be by the pose estimate, scans
+//! either side when it is not there, locates it (MEHT, `vision::locate`), and replaces the pose
+//! estimate by the pose the sighting gives.
+
+use nalgebra::Isometry2;
+use sparta_drivers::geometry::wrap_angle;
+
+use crate::blackboard::{Key, Value, ValueType};
+use crate::hybrid::calibrate::{LandmarkPose, Sighting, pan_towards, pose_from_sighting};
+use crate::leaf::{Args, Input, KeySpec, Leaf, LeafKind, LeafSpec, Literal, ParamDir, ParamSpec, TickCtx};
+use crate::shared::Calibration;
+use crate::status::Status;
+use crate::vision::{LocateOptions, locate};
+
+/// The turntable is where it was sent within this, radians.
+const PAN_SETTLED: f64 = 0.5 * std::f64::consts::PI / 180.0;
+/// Ticks to wait for the turntable before giving up on a pan angle.
+const PAN_PATIENCE: u32 = 40;
+
+pub fn specs() -> Vec<LeafSpec> {
+    vec![LeafSpec {
+        name: "calibrate",
+        kind: LeafKind::Action,
+        doc: "Self-calibration (Def. 5.1): stops the robot, pans the camera to where `landmark` should \
+              be by the pose estimate, scans `step_deg` at a time up to `scan_deg` either side when it \
+              is not there, locates it in the image, and replaces the pose estimate by the pose the \
+              sighting gives (distance, aspect, bearing and the pan angle, with the landmark's pose from \
+              the prior map). Fails, saying so, when the landmark is not found, or only where it would \
+              move the estimate further than `max_jump_m`.",
+        params: &const {
+            [
+                ParamSpec {
+                    name: "landmark",
+                    dir: ParamDir::In,
+                    ty: ValueType::Text,
+                    unit: "",
+                    default: Some(Literal::Text("")),
+                    doc: "the landmark's id in the world file (empty: the mission's goal landmark)",
+                },
+                ParamSpec {
+                    name: "scan_deg",
+                    dir: ParamDir::In,
+                    ty: ValueType::Float,
+                    unit: "°",
+                    default: Some(Literal::Float(60.0)),
+                    doc: "how far either side of the expected bearing to look",
+                },
+                ParamSpec {
+                    name: "step_deg",
+                    dir: ParamDir::In,
+                    ty: ValueType::Float,
+                    unit: "°",
+                    default: Some(Literal::Float(20.0)),
+                    doc: "pan step of the scan (less than the camera's field of view)",
+                },
+                ParamSpec {
+                    name: "max_jump_m",
+                    dir: ParamDir::In,
+                    ty: ValueType::Float,
+                    unit: "m",
+                    default: Some(Literal::Float(2.5)),
+                    doc: "a sighting that moves the estimate further than this is taken for a false one",
+                },
+            ]
+        },
+        reads: &[],
+        writes: &[
+            KeySpec { name: "calibrations", ty: ValueType::Int, doc: "self-calibrations so far" },
+            KeySpec {
+                name: "landmark_distance_m",
+                ty: ValueType::Float,
+                doc: "D of the last calibration, metres",
+            },
+            KeySpec {
+                name: "landmark_aspect_deg",
+                ty: ValueType::Float,
+                doc: "θ of the last calibration, degrees",
+            },
+        ],
+        factory: |args: &Args| {
+            Ok(Box::new(Calibrate {
+                landmark: args.input("landmark")?,
+                scan: args.input("scan_deg")?,
+                step: args.input("step_deg")?,
+                max_jump: args.input("max_jump_m")?,
+                keys: [
+                    args.fixed_key("calibrations")?,
+                    args.fixed_key("landmark_distance_m")?,
+                    args.fixed_key("landmark_aspect_deg")?,
+                ],
+                state: None,
+            }))
+        },
+    }]
+}
+
+/// Where a calibration in progress stands.
+struct Looking {
+    landmark: sparta_drivers::world::Landmark,
+    /// The pan angles still to try, in order.
+    pans: Vec<f64>,
+    /// The one the turntable was sent to, and the ticks waited for it.
+    target: f64,
+    waited: u32,
+    /// Sightings refused as too far from the estimate.
+    refused: u32,
+}
+
+struct Calibrate {
+    landmark: Input,
+    scan: Input,
+    step: Input,
+    max_jump: Input,
+    keys: [Key; 3],
+    state: Option<Looking>,
+}
+
+/// The pan angles of a scan round `centre`: the centre, then `step` either side by turns, out
+/// to `scan`, all within `[min, max]` (repeats dropped).
+pub fn scan_pans(centre: f64, step: f64, scan: f64, min: f64, max: f64) -> Vec<f64> {
+    let mut out: Vec<f64> = vec![centre.clamp(min, max)];
+    let n = if step > 0.0 { (scan / step).floor() as usize } else { 0 };
+    for k in 1..=n {
+        for side in [1.0, -1.0] {
+            let p = (centre + side * k as f64 * step).clamp(min, max);
+            if out.iter().all(|q| (q - p).abs() > 1e-6) {
+                out.push(p);
+            }
+        }
+    }
+    out
+}
+
+impl Leaf for Calibrate {
+    fn tick(&mut self, ctx: &mut TickCtx<'_>) -> Status {
+        if !ctx.resumed {
+            self.state = None;
+        }
+        let (Some(scan), Some(step), Some(max_jump)) =
+            (self.scan.f64(ctx.bb), self.step.f64(ctx.bb), self.max_jump.f64(ctx.bb))
+        else {
+            ctx.say("`scan_deg`, `step_deg` and `max_jump_m` must be numbers");
+            return Status::Failure;
+        };
+        if !(scan >= 0.0 && step > 0.0 && max_jump > 0.0) {
+            ctx.say("`scan_deg` must be ≥ 0, `step_deg` and `max_jump_m` > 0");
+            return Status::Failure;
+        }
+        let id = match self.landmark.get(ctx.bb) {
+            Some(Value::Text(t)) if !t.is_empty() => t.clone(),
+            _ => match ctx.shared.prior.as_ref().and_then(|p| p.mission.as_ref()) {
+                Some(m) => m.goal_landmark.clone(),
+                None => {
+                    ctx.say("no `landmark` given and the world has no mission");
+                    return Status::Failure;
+                }
+            },
+        };
+        let correction = ctx.shared.pose_correction;
+        let prior_landmark = ctx.shared.prior.as_ref().and_then(|p| p.landmark(&id)).cloned();
+        let Some(robot) = ctx.robot.as_deref_mut() else {
+            ctx.say("no robot is attached to this run");
+            return Status::Failure;
+        };
+        let result = (|| -> Result<Option<(Calibration, Isometry2<f64>)>, String> {
+            robot.drive().stop().map_err(|e| e.to_string())?;
+            let odometry = robot.drive().odometry().map_err(|e| e.to_string())?.pose;
+            let estimate = correction * odometry;
+            let pan_limits = (robot.profile().pan.min_angle, robot.profile().pan.max_angle);
+            if self.state.is_none() {
+                let Some(landmark) = prior_landmark.clone() else {
+                    return Err(format!("no landmark `{id}` in the prior map"));
+                };
+                let centre =
+                    pan_towards(&LandmarkPose::from(&landmark), &estimate, pan_limits.0, pan_limits.1);
+                let mut pans =
+                    scan_pans(centre, step.to_radians(), scan.to_radians(), pan_limits.0, pan_limits.1);
+                pans.reverse();
+                let target = pans.pop().unwrap_or(centre);
+                robot.pan().command(target).map_err(|e| e.to_string())?;
+                self.state = Some(Looking { landmark, pans, target, waited: 0, refused: 0 });
+                return Ok(None);
+            }
+            let Some(state) = self.state.as_mut() else { return Ok(None) };
+            let angle = robot.pan().angle().map_err(|e| e.to_string())?;
+            if wrap_angle(angle - state.target).abs() > PAN_SETTLED && state.waited < PAN_PATIENCE {
+                state.waited += 1;
+                return Ok(None);
+            }
+            let frame = robot.camera().grab().map_err(|e| e.to_string())?;
+            let profile = robot.profile();
+            let options = LocateOptions {
+                distance_range_m: (0.6, profile.landmark_range_m + 0.5),
+                ..LocateOptions::default()
+            };
+            let found = locate(&frame, &profile.camera, &state.landmark.geometry, &options);
+            if let Some(d) = found {
+                let sighting =
+                    Sighting { distance_m: d.distance_m, aspect: d.aspect, bearing: d.bearing, pan: angle };
+                let pose = pose_from_sighting(&LandmarkPose::from(&state.landmark), &sighting);
+                let jump = (pose.translation.vector - estimate.translation.vector).norm();
+                if jump <= max_jump {
+                    let calibration = Calibration { landmark: state.landmark.id.clone(), sighting, pose };
+                    return Ok(Some((calibration, odometry)));
+                }
+                state.refused += 1;
+            }
+            let Some(next) = state.pans.pop() else {
+                let refused = match state.refused {
+                    0 => String::new(),
+                    n => format!(" ({n} sightings refused: more than {max_jump} m from the estimate)"),
+                };
+                return Err(format!(
+                    "landmark {} not found: looked {scan:.0}° either side of where it should be{refused}",
+                    state.landmark.id
+                ));
+            };
+            robot.pan().command(next).map_err(|e| e.to_string())?;
+            (state.target, state.waited) = (next, 0);
+            Ok(None)
+        })();
+        match result {
+            Ok(None) => Status::Running,
+            Ok(Some((calibration, odometry))) => {
+                self.state = None;
+                // From now on the estimate is the calibrated pose, carried by odometry.
+                ctx.shared.pose_correction = calibration.pose * odometry.inverse();
+                ctx.shared.calibrations += 1;
+                ctx.bb.set(self.keys[0], Value::Int(ctx.shared.calibrations as i64));
+                ctx.bb.set(self.keys[1], Value::Float(calibration.sighting.distance_m));
+                ctx.bb.set(self.keys[2], Value::Float(calibration.sighting.aspect.to_degrees()));
+                ctx.shared.calibration = Some(calibration);
+                Status::Success
+            }
+            Err(why) => {
+                self.state = None;
+                ctx.say(why);
+                Status::Failure
+            }
+        }
+    }
+
+    fn halt(&mut self, robot: Option<&mut dyn sparta_drivers::Robot>) {
+        self.state = None;
+        if let Some(r) = robot {
+            let _ = r.drive().stop();
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_scan_alternates_sides_outwards_within_the_turntable_limits() {
+        let deg = f64::to_radians;
+        let got: Vec<f64> = scan_pans(0.0, deg(20.0), deg(60.0), deg(-180.0), deg(180.0))
+            .into_iter()
+            .map(f64::to_degrees)
+            .collect();
+        let want = [0.0, 20.0, -20.0, 40.0, -40.0, 60.0, -60.0];
+        assert!(got.iter().zip(want).all(|(g, w)| (g - w).abs() < 1e-9) && got.len() == 7, "{got:?}");
+        // Against a limit at 30°: the side beyond it collapses to the limit, once.
+        let got: Vec<f64> = scan_pans(deg(20.0), deg(20.0), deg(40.0), deg(-90.0), deg(30.0))
+            .into_iter()
+            .map(f64::to_degrees)
+            .collect();
+        let want = [20.0, 30.0, 0.0, -20.0];
+        assert!(got.iter().zip(want).all(|(g, w)| (g - w).abs() < 1e-9) && got.len() == 4, "{got:?}");
+        // No scan: only the centre.
+        assert_eq!(scan_pans(0.3, 0.1, 0.0, -1.0, 1.0), vec![0.3]);
+    }
+}

@@ -1,0 +1,161 @@
+//! The hybrid navigation leaves on the simulator: self-calibration at a landmark seen by the
+//! simulated camera (rendered, with pixel noise), from a pose estimate that dead reckoning has
+//! let drift.
+
+use nalgebra::{Isometry2, Vector2};
+use sparta_behaviors::{Leaf, Shared, Status};
+use sparta_drivers::geometry::{Circle, P2, Shape, wrap_angle};
+use sparta_drivers::sim::Sim;
+use sparta_drivers::world::{Landmark, LandmarkGeometry, MissionSpec};
+use sparta_drivers::{DriveBase, Profile, World};
+
+mod common;
+
+use common::*;
+
+/// workspace_1's east half: a 10 × 8 m room, landmark L1 on the east wall at (9.95, 4) facing
+/// west, the mission docking 1 m in front of it; the robot at `start`, its odometry exact (the
+/// tests set the estimate's error themselves).
+fn lab(start: (f64, f64, f64)) -> World {
+    let mut world = room(10.0, 8.0, start, 0.0);
+    world.landmarks.push(Landmark {
+        id: "L1".into(),
+        position: P2::new(9.95, 4.0),
+        normal: std::f64::consts::PI,
+        geometry: LandmarkGeometry::default(),
+    });
+    world.mission = Some(MissionSpec { goal_landmark: "L1".into(), via: vec![], dock_distance: 1.0 });
+    world
+}
+
+/// Tick `leaf` on `sim` until it finishes (the simulator advancing 0.1 s a tick): the status,
+/// the note and the ticks taken.
+fn run(
+    bench: &mut Bench,
+    leaf: &mut dyn Leaf,
+    sim: &mut Sim,
+    shared: &mut Shared,
+) -> (Status, Option<String>, usize) {
+    let mut bb = bench.blackboard();
+    for ticks in 1..=200 {
+        let (status, note) = tick(leaf, &mut bb, shared, Some(&mut *sim), 0.1, ticks > 1);
+        if status != Status::Running {
+            return (status, note, ticks);
+        }
+        sim.advance(0.1);
+    }
+    panic!("still running after 200 ticks");
+}
+
+/// How far the pose estimate is from the truth: metres, degrees.
+fn estimate_error(sim: &mut Sim, shared: &Shared) -> (f64, f64) {
+    let estimate = shared.pose(&sim.odometry().unwrap().pose);
+    let truth = sim.true_pose();
+    (
+        (estimate.translation.vector - truth.translation.vector).norm(),
+        wrap_angle(estimate.rotation.angle() - truth.rotation.angle()).to_degrees().abs(),
+    )
+}
+
+/// A pose estimate off the truth by (dx, dy) metres and `dtheta_deg`.
+fn drifted(world: &World, sim: &mut Sim, dx: f64, dy: f64, dtheta_deg: f64) -> Shared {
+    let mut shared = with_prior(world);
+    let (truth, odometry) = (sim.true_pose(), sim.odometry().unwrap().pose);
+    let estimate = Isometry2::new(
+        truth.translation.vector + Vector2::new(dx, dy),
+        truth.rotation.angle() + dtheta_deg.to_radians(),
+    );
+    shared.pose_correction = estimate * odometry.inverse();
+    shared
+}
+
+#[test]
+fn calibration_replaces_a_drifted_estimate_by_the_pose_the_landmark_gives() {
+    // 2.5 m from L1, 20° off its axis, facing it roughly; the estimate 0.3 m and 4° off.
+    for (start, seed) in [((7.6, 3.2, 0.35), 1), ((8.2, 5.0, -0.4), 2), ((6.9, 4.0, 0.0), 3)] {
+        let world = lab(start);
+        let mut sim = Sim::new(world.clone(), Profile::sparta(), seed);
+        let mut shared = drifted(&world, &mut sim, 0.25, -0.18, 4.0);
+        let before = estimate_error(&mut sim, &shared);
+        let mut bench = Bench::new();
+        let mut leaf = bench.leaf("calibrate", vec![]);
+        let (status, note, _) = run(&mut bench, &mut *leaf, &mut sim, &mut shared);
+        assert_eq!(status, Status::Success, "{start:?}: {note:?}");
+        let (dp, dh) = estimate_error(&mut sim, &shared);
+        assert!(before.0 > 0.25, "{before:?}");
+        assert!(dp < 0.05 && dh < 1.0, "{start:?}: the estimate is {dp:.3} m and {dh:.2}° off");
+        assert_eq!(shared.calibrations, 1);
+        assert_eq!(shared.calibration.as_ref().unwrap().landmark, "L1");
+    }
+}
+
+#[test]
+fn a_landmark_outside_the_expected_view_is_found_by_scanning() {
+    // The estimate's heading is 45° off: the camera, turned to where L1 should be, misses it,
+    // and the scan either side finds it.
+    let world = lab((7.5, 4.0, 0.0));
+    let mut sim = Sim::new(world.clone(), Profile::sparta(), 4);
+    let mut shared = drifted(&world, &mut sim, 0.0, 0.0, 45.0);
+    let mut bench = Bench::new();
+    let mut leaf = bench.leaf("calibrate", vec![]);
+    let (status, note, ticks) = run(&mut bench, &mut *leaf, &mut sim, &mut shared);
+    assert_eq!(status, Status::Success, "{note:?}");
+    let (dp, dh) = estimate_error(&mut sim, &shared);
+    assert!(dp < 0.05 && dh < 1.0, "{dp:.3} m, {dh:.2}°");
+    assert!(ticks > 3, "it took a scan, not one look: {ticks} ticks");
+}
+
+#[test]
+fn a_hidden_landmark_fails_the_calibration_saying_where_it_looked() {
+    // A pillar between the robot and L1.
+    let mut world = lab((7.5, 4.0, 0.0));
+    world.unknown_obstacles.push(Shape::Circle(Circle { center: P2::new(8.7, 4.0), radius: 0.45 }));
+    let mut sim = Sim::new(world.clone(), Profile::sparta(), 5);
+    let mut shared = with_prior(&world);
+    let mut bench = Bench::new();
+    let mut leaf = bench.leaf("calibrate", vec![("scan_deg", float(40.0))]);
+    let (status, note, _) = run(&mut bench, &mut *leaf, &mut sim, &mut shared);
+    assert_eq!(status, Status::Failure);
+    let note = note.unwrap_or_default();
+    assert!(note.contains("L1 not found") && note.contains("40°"), "{note}");
+    assert_eq!(shared.calibrations, 0);
+    assert!(shared.calibration.is_none());
+}
+
+#[test]
+fn calibrate_names_a_landmark_the_prior_map_does_not_have() {
+    let world = lab((7.5, 4.0, 0.0));
+    let mut sim = Sim::new(world.clone(), Profile::sparta(), 6);
+    let mut shared = with_prior(&world);
+    let mut bench = Bench::new();
+    let mut leaf = bench.leaf("calibrate", vec![("landmark", text("L9"))]);
+    let (status, note, _) = run(&mut bench, &mut *leaf, &mut sim, &mut shared);
+    assert_eq!((status, note.as_deref()), (Status::Failure, Some("no landmark `L9` in the prior map")));
+}
+
+#[test]
+fn over_poses_from_1_4_to_3_6_m_and_46_degrees_either_side_calibration_is_within_centimetres() {
+    // 24 poses spread over the calibration region, each facing L1 to within ±6°, each with its own
+    // pixel noise; the estimate 0.22 m and 3° off before. (Measured: median 2 mm and 0.06°,
+    // worst 22 mm and 0.55°.)
+    let (mut position, mut heading) = (vec![], vec![]);
+    for i in 0..24u64 {
+        let f = i as f64;
+        let (d, theta) = (1.4 + (f * 0.37) % 2.4, ((f * 0.61) % 1.6) - 0.8);
+        let start = (9.95 - d * theta.cos(), 4.0 - d * theta.sin(), theta + 0.1 * ((f * 0.7) % 2.0 - 1.0));
+        let world = lab(start);
+        let mut sim = Sim::new(world.clone(), Profile::sparta(), i);
+        let mut shared = drifted(&world, &mut sim, 0.2, -0.1, 3.0);
+        let mut bench = Bench::new();
+        let mut leaf = bench.leaf("calibrate", vec![]);
+        let (status, note, _) = run(&mut bench, &mut *leaf, &mut sim, &mut shared);
+        assert_eq!(status, Status::Success, "D = {d:.2} m, θ = {:.1}°: {note:?}", theta.to_degrees());
+        let (dp, dh) = estimate_error(&mut sim, &shared);
+        position.push(dp);
+        heading.push(dh);
+    }
+    position.sort_by(f64::total_cmp);
+    heading.sort_by(f64::total_cmp);
+    assert!(position[12] < 0.01 && heading[12] < 0.25, "medians {} m, {}°", position[12], heading[12]);
+    assert!(position[23] < 0.04 && heading[23] < 1.0, "worst {} m, {}°", position[23], heading[23]);
+}
