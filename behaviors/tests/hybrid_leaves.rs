@@ -159,3 +159,112 @@ fn over_poses_from_1_4_to_3_6_m_and_46_degrees_either_side_calibration_is_within
     assert!(position[12] < 0.01 && heading[12] < 0.25, "medians {} m, {}°", position[12], heading[12]);
     assert!(position[23] < 0.04 && heading[23] < 1.0, "worst {} m, {}°", position[23], heading[23]);
 }
+
+/// Tick `leaf` on `sim` until it finishes, the simulator advancing `dt` a tick.
+fn run_every(
+    bench: &mut Bench,
+    leaf: &mut dyn Leaf,
+    sim: &mut Sim,
+    shared: &mut Shared,
+    dt: f64,
+) -> (Status, Option<String>, usize) {
+    let mut bb = bench.blackboard();
+    for ticks in 1..=1000 {
+        let (status, note) = tick(leaf, &mut bb, shared, Some(&mut *sim), dt, ticks > 1);
+        if status != Status::Running {
+            return (status, note, ticks);
+        }
+        sim.advance(dt);
+    }
+    panic!("still running after 1000 ticks");
+}
+
+/// The true pose's distance from L1's docking pose (1 m in front of it) and its heading error:
+/// metres, degrees.
+fn docking_error(sim: &Sim) -> (f64, f64) {
+    let truth = sim.true_pose();
+    let dock = Vector2::new(8.95, 4.0);
+    ((truth.translation.vector - dock).norm(), wrap_angle(truth.rotation.angle()).to_degrees().abs())
+}
+
+#[test]
+fn align_on_axis_takes_a_calibrated_robot_onto_the_landmark_s_axis_facing_it() {
+    for (start, seed) in [((7.8, 3.0, 0.3), 7), ((7.4, 5.3, -0.6), 8)] {
+        let world = lab(start);
+        let mut sim = Sim::new(world.clone(), Profile::sparta(), seed);
+        let mut shared = drifted(&world, &mut sim, 0.2, 0.1, -3.0);
+        let mut bench = Bench::new();
+        let mut calibrate = bench.leaf("calibrate", vec![]);
+        let (status, note, _) = run(&mut bench, &mut *calibrate, &mut sim, &mut shared);
+        assert_eq!(status, Status::Success, "{note:?}");
+        let mut align = bench.leaf("align_on_axis", vec![]);
+        let (status, note, _) = run_every(&mut bench, &mut *align, &mut sim, &mut shared, 0.1);
+        assert_eq!(status, Status::Success, "{note:?}");
+        let truth = sim.true_pose();
+        let off_axis = (truth.translation.vector.y - 4.0).abs();
+        let heading = wrap_angle(truth.rotation.angle()).to_degrees().abs();
+        assert!(off_axis < 0.03 && heading < 1.0, "{start:?}: {off_axis:.3} m off the axis, {heading:.2}°");
+        assert!(sim.speed() < 0.01);
+    }
+}
+
+#[test]
+fn the_servo_docks_from_an_8_degree_heading_error() {
+    // The dissertation's fig. 5.14 case: on the axis 1.6 m out (0.6 m to go), heading 8° off,
+    // either way; 3.2 frames a second. (Measured: 1.2 cm and 0.6° from the docking pose; what is
+    // left is the heading of a robot facing the disk's centre from just off the axis.)
+    for (deg, seed) in [(8.0, 9), (-8.0, 10)] {
+        let world = lab((8.35, 4.0, f64::to_radians(deg)));
+        let mut sim = Sim::new(world.clone(), Profile::sparta(), seed);
+        let mut shared = with_prior(&world);
+        let mut bench = Bench::new();
+        let mut calibrate = bench.leaf("calibrate", vec![]);
+        assert_eq!(run(&mut bench, &mut *calibrate, &mut sim, &mut shared).0, Status::Success);
+        let mut servo = bench.leaf("servo", vec![]);
+        let (status, note, frames) = run_every(&mut bench, &mut *servo, &mut sim, &mut shared, 1.0 / 3.2);
+        assert_eq!(status, Status::Success, "{deg}°: {note:?}");
+        let (dp, dh) = docking_error(&sim);
+        assert!(
+            dp < 0.02 && dh < 1.0,
+            "{deg}°: {dp:.3} m and {dh:.2}° from the docking pose after {frames} frames"
+        );
+        assert!(sim.speed() < 0.01 && sim.stats().collisions == 0);
+    }
+}
+
+#[test]
+fn the_approach_leaves_refuse_to_start_without_a_calibration() {
+    let world = lab((8.35, 4.0, 0.0));
+    let mut sim = Sim::new(world.clone(), Profile::sparta(), 11);
+    let mut shared = with_prior(&world);
+    let mut bench = Bench::new();
+    for name in ["align_on_axis", "servo"] {
+        let mut leaf = bench.leaf(name, vec![]);
+        let (status, note, _) = run_every(&mut bench, &mut *leaf, &mut sim, &mut shared, 0.1);
+        assert_eq!(
+            (status, note.as_deref()),
+            (Status::Failure, Some("no calibration: run `calibrate` first")),
+            "{name}"
+        );
+    }
+}
+
+#[test]
+fn the_servo_stops_and_fails_when_the_disk_disappears() {
+    // Calibrated, then someone steps in front of the landmark.
+    let world = lab((8.35, 4.0, 0.0));
+    let mut sim = Sim::new(world.clone(), Profile::sparta(), 12);
+    let mut shared = with_prior(&world);
+    let mut bench = Bench::new();
+    let mut calibrate = bench.leaf("calibrate", vec![]);
+    assert_eq!(run(&mut bench, &mut *calibrate, &mut sim, &mut shared).0, Status::Success);
+    let mut blocked = world.clone();
+    blocked.unknown_obstacles.push(Shape::Circle(Circle { center: P2::new(9.3, 4.0), radius: 0.4 }));
+    let mut sim = Sim::new(blocked, Profile::sparta(), 12);
+    let mut servo = bench.leaf("servo", vec![]);
+    let (status, note, frames) = run_every(&mut bench, &mut *servo, &mut sim, &mut shared, 1.0 / 3.2);
+    assert_eq!(status, Status::Failure);
+    assert!(note.as_deref().unwrap_or_default().contains("L1"), "{note:?}");
+    assert!(frames <= 4, "{frames}");
+    assert!(sim.speed() < 0.01);
+}

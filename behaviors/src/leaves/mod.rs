@@ -7,6 +7,7 @@
 pub mod assess;
 pub mod calibrate;
 pub mod core;
+pub mod docking;
 pub mod levels;
 pub mod localize;
 pub mod motion;
@@ -38,6 +39,7 @@ pub fn register_core(registry: &mut Registry) {
         .chain(sensing::specs())
         .chain(assess::specs())
         .chain(calibrate::specs())
+        .chain(docking::specs())
         .chain(levels::specs())
         .chain(localize::specs())
         .chain(navigate::specs())
