@@ -348,3 +348,21 @@ fn the_safety_guard_stops_an_overrunning_cycle_and_says_why() {
     assert_eq!(r.reason.as_deref(), Some("SID cycle overran its budget: stopped"));
     assert!(r.distance_m < 0.05, "stopped at once: {} m", r.distance_m);
 }
+
+#[test]
+fn the_hybrid_mission_docks_on_vision_where_dead_reckoning_alone_gets_within_decimetres() {
+    // Workspace_1 and the cluttered hall, seed 1: ANS to within 1.2 m of the dock, then
+    // calibration at L1, the manoeuvre onto its axis (repeated until the aspect is within
+    // 0.3°), the servo, and a last squaring up. (Measured: 5 mm and 1.3°, 5 mm and 0.1°;
+    // `adaptive_nav` alone ends 5–7 cm off.)
+    for world_rel in ["worlds/workspace_1.yaml", "worlds/cluttered_hall.yaml"] {
+        let w = world(world_rel);
+        let r =
+            run(tree("trees/hybrid_mission.yaml"), w.world, w.profile, &RunOptions::new(1, 300.0), |_, _| {})
+                .unwrap();
+        assert_eq!((r.outcome, r.collisions), ("success", 0), "{world_rel}: {:?}", r.reason);
+        let (e, h) = (r.final_position_error_m.unwrap(), r.final_heading_error_deg.unwrap());
+        assert!(e < 0.02 && h < 2.0, "{world_rel}: {e:.3} m, {h:.2}° from the docking pose");
+        assert!(r.calibrations >= 3, "at the landmark, on its axis, at the dock: {}", r.calibrations);
+    }
+}

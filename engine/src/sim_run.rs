@@ -139,6 +139,14 @@ pub fn publish(mission: &mut Mission, robot: &mut dyn sparta_drivers::Robot, now
         let v = vec![goal.translation.vector.x, goal.translation.vector.y, goal.rotation.angle()];
         mission.blackboard_mut().set(k, Value::Numbers(v));
     }
+    if let Some(k) = layout.key("goal_distance_m")
+        && let Some(goal) = mission.shared().prior.as_ref().and_then(|p| p.goal)
+        && let Ok(o) = robot.drive().odometry()
+    {
+        let p = mission.shared().pose(&o.pose);
+        let d = (p.translation.vector - goal.translation.vector).norm();
+        mission.blackboard_mut().set(k, Value::Float(d));
+    }
 }
 
 /// Apply `overrides` to the mission's blackboard: each must name a key of the tree, with a value

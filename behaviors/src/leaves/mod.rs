@@ -29,6 +29,11 @@ pub const PROVIDED_KEYS: &[KeySpec] = &[
         ty: ValueType::Numbers,
         doc: "the mission's docking pose [x m, y m, heading rad], from the prior map",
     },
+    KeySpec {
+        name: "goal_distance_m",
+        ty: ValueType::Float,
+        doc: "how far the pose estimate is from the docking pose, metres (rule 3: goal close → vision)",
+    },
 ];
 
 /// Register every core leaf into `registry`.
