@@ -36,15 +36,7 @@ fn run(
     sim: &mut Sim,
     shared: &mut Shared,
 ) -> (Status, Option<String>, usize) {
-    let mut bb = bench.blackboard();
-    for ticks in 1..=200 {
-        let (status, note) = tick(leaf, &mut bb, shared, Some(&mut *sim), 0.1, ticks > 1);
-        if status != Status::Running {
-            return (status, note, ticks);
-        }
-        sim.advance(0.1);
-    }
-    panic!("still running after 200 ticks");
+    run_every(bench, leaf, sim, shared, 0.1)
 }
 
 /// How far the pose estimate is from the truth: metres, degrees.

@@ -338,7 +338,8 @@ fn no_mutant_of_an_included_file_panics_its_includers() {
 }
 
 /// A fixed-seed sample of mutants through the real binary: each is written to a fresh temp dir
-/// holding a copy of `lib/`, at its original place relative to `trees/`, so includes resolve.
+/// holding a copy of `trees/`, at its original place in it, so includes (of `lib/` and of
+/// sibling trees) resolve.
 /// Exit code 0 or 2, no panic, and the same verdict as the library.
 #[test]
 fn sampled_mutants_through_the_binary() {
@@ -366,7 +367,7 @@ fn sampled_mutants_through_the_binary() {
         let library = verdict(|| check_str(&f.path, &m.text, &registry).is_ok())
             .unwrap_or_else(|p| panic!("{label}: library panicked: {p}"));
         let dir = TempDir::new("sample");
-        copy_dir(&trees_dir().join("lib"), &dir.0.join("lib"));
+        copy_dir(&trees_dir(), &dir.0);
         let target = dir.0.join(&f.rel);
         std::fs::write(&target, &m.text).expect("write mutant");
         let (code, stderr, elapsed) = check_guarded(&target, &dir.0.join("stderr.txt"));

@@ -4,11 +4,12 @@
 
 #![cfg(unix)]
 
-use std::path::PathBuf;
-use std::process::Command;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-use sparta_engine::hardware::{BoardPort, serve_board};
+use sparta_drivers::serial::board::SimBoard;
+use sparta_engine::hardware::{BoardPort, ServedBoard, serve_board};
 use sparta_engine::world_file::load_world;
 
 fn repo(rel: &str) -> PathBuf {
@@ -21,16 +22,46 @@ fn sparta() -> Command {
     c
 }
 
+/// Serve `world` (a path from the repository's root, or absolute) as a board with `seed` and
+/// `noise`, and run `sparta robot trees/adaptive_nav.yaml --json` with `extra` options on it to
+/// the end: what it printed, and the board (with the truth).
+fn adaptive_nav_on_a_board(world: &Path, seed: u64, noise: f64, extra: &[&str]) -> (Output, SimBoard) {
+    let (child, board) = start_on_a_board(world, seed, noise, extra);
+    let out = child.wait_with_output().unwrap();
+    (out, board.stop().unwrap())
+}
+
+/// [`adaptive_nav_on_a_board`], returning as soon as `sparta robot` has started (its output
+/// piped), so that a test can do things to the board meanwhile.
+fn start_on_a_board(world: &Path, seed: u64, noise: f64, extra: &[&str]) -> (Child, ServedBoard) {
+    let world = repo("").join(world);
+    let loaded = load_world(&world).unwrap();
+    let board = serve_board(loaded.world, loaded.profile, seed, BoardPort::Pty, noise).unwrap();
+    let child = sparta()
+        .args(["robot", "trees/adaptive_nav.yaml", "--json"])
+        .args(extra)
+        .arg("--world")
+        .arg(&world)
+        .arg("--port")
+        .arg(&board.robot_path)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    (child, board)
+}
+
+/// How far the board's robot really stands from the mission's docking pose, metres.
+fn off_the_dock(board: &SimBoard) -> f64 {
+    let sim = board.sim();
+    let m = sim.world().mission.clone().unwrap();
+    let dock = sim.world().landmark(&m.goal_landmark).unwrap().docking_pose(m.dock_distance);
+    (sim.true_pose().translation.vector - dock.translation.vector).norm()
+}
+
 #[test]
 fn adaptive_nav_reaches_the_dock_in_workspace_1_over_the_serial_link() {
-    let loaded = load_world(&repo("worlds/workspace_1.yaml")).unwrap();
-    let board = serve_board(loaded.world, loaded.profile, 3, BoardPort::Pty, 0.0).unwrap();
-    let out = sparta()
-        .args(["robot", "trees/adaptive_nav.yaml", "--world", "worlds/workspace_1.yaml", "--json", "--port"])
-        .arg(&board.robot_path)
-        .output()
-        .unwrap();
-    let board = board.stop().unwrap();
+    let (out, board) = adaptive_nav_on_a_board(Path::new("worlds/workspace_1.yaml"), 3, 0.0, &[]);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{stderr}");
     let r: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
@@ -41,11 +72,8 @@ fn adaptive_nav_reaches_the_dock_in_workspace_1_over_the_serial_link() {
     assert_eq!(r["links"][0]["bad_frames"], 0);
     // The truth, which only the board knows: no contact, and the robot stands at the dock as
     // well as dead reckoning gets it there (the tree's own target zone, within a metre).
-    let sim = board.sim();
-    assert_eq!(sim.stats().collisions, 0);
-    let m = sim.world().mission.clone().unwrap();
-    let dock = sim.world().landmark(&m.goal_landmark).unwrap().docking_pose(m.dock_distance);
-    let off = (sim.true_pose().translation.vector - dock.translation.vector).norm();
+    assert_eq!(board.sim().stats().collisions, 0);
+    let off = off_the_dock(&board);
     assert!(off < 1.0, "{off:.2} m from the docking pose");
     assert_eq!(board.stats().watchdog_stops, 0);
 }
@@ -55,21 +83,11 @@ fn adaptive_nav_reaches_the_dock_in_l_corridor_while_the_turntable_dithers_betwe
     // On the wall clock the turntable turns while the ring is heard, chunk by chunk: each chunk
     // must be placed from the angle it was heard at (before, this seed wandered until the time
     // limit, 9.8 m short).
-    let loaded = load_world(&repo("worlds/l_corridor.yaml")).unwrap();
-    let board = serve_board(loaded.world, loaded.profile, 0, BoardPort::Pty, 0.0).unwrap();
-    let out = sparta()
-        .args(["robot", "trees/adaptive_nav.yaml", "--world", "worlds/l_corridor.yaml", "--json", "--port"])
-        .arg(&board.robot_path)
-        .output()
-        .unwrap();
-    let board = board.stop().unwrap();
+    let (out, board) = adaptive_nav_on_a_board(Path::new("worlds/l_corridor.yaml"), 0, 0.0, &[]);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{stderr}");
-    let sim = board.sim();
-    assert_eq!(sim.stats().collisions, 0);
-    let m = sim.world().mission.clone().unwrap();
-    let dock = sim.world().landmark(&m.goal_landmark).unwrap().docking_pose(m.dock_distance);
-    let off = (sim.true_pose().translation.vector - dock.translation.vector).norm();
+    assert_eq!(board.sim().stats().collisions, 0);
+    let off = off_the_dock(&board);
     assert!(off < 1.0, "{off:.2} m from the docking pose");
 }
 
@@ -110,14 +128,7 @@ fn a_port_that_does_not_exist_is_bad_input() {
 
 #[test]
 fn a_board_that_goes_silent_mid_run_stops_the_mission_within_5_s() {
-    let loaded = load_world(&repo("worlds/workspace_1.yaml")).unwrap();
-    let board = serve_board(loaded.world, loaded.profile, 3, BoardPort::Pty, 0.0).unwrap();
-    let child = sparta()
-        .args(["robot", "trees/adaptive_nav.yaml", "--world", "worlds/workspace_1.yaml", "--port"])
-        .arg(&board.robot_path)
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
+    let (child, board) = start_on_a_board(Path::new("worlds/workspace_1.yaml"), 3, 0.0, &[]);
     std::thread::sleep(Duration::from_secs(3));
     board.control.mute.store(true, std::sync::atomic::Ordering::Relaxed);
     let muted = Instant::now();
@@ -152,17 +163,8 @@ fn short_workspace(tag: &str) -> PathBuf {
 #[test]
 fn a_mission_completes_on_a_line_that_damages_1_percent_of_the_bytes_both_ways() {
     let world = short_workspace("noisy");
-    let loaded = load_world(&world).unwrap();
-    let board = serve_board(loaded.world, loaded.profile, 3, BoardPort::Pty, 0.01).unwrap();
     // Resends lengthen the cycles past the tree's 0.3 s budget (README, "On a robot").
-    let out = sparta()
-        .args(["robot", "trees/adaptive_nav.yaml", "--json", "--set", "cycle_budget_s=1.5", "--world"])
-        .arg(&world)
-        .arg("--port")
-        .arg(&board.robot_path)
-        .output()
-        .unwrap();
-    let board = board.stop().unwrap();
+    let (out, board) = adaptive_nav_on_a_board(&world, 3, 0.01, &["--set", "cycle_budget_s=1.5"]);
     let _ = std::fs::remove_file(&world);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{stderr}");
@@ -175,41 +177,40 @@ fn a_mission_completes_on_a_line_that_damages_1_percent_of_the_bytes_both_ways()
     assert_eq!(link["losses"], 0, "{link}");
     assert!(board.stats().bad_frames > 10, "{:?}", board.stats());
     assert!(r["max_cycle_s"].as_f64().unwrap() > r["median_cycle_s"].as_f64().unwrap());
-    let sim = board.sim();
-    assert_eq!(sim.stats().collisions, 0);
-    let m = sim.world().mission.clone().unwrap();
-    let dock = sim.world().landmark(&m.goal_landmark).unwrap().docking_pose(m.dock_distance);
-    let off = (sim.true_pose().translation.vector - dock.translation.vector).norm();
+    assert_eq!(board.sim().stats().collisions, 0);
+    let off = off_the_dock(&board);
     assert!(off < 1.0, "{off:.2} m from the docking pose");
+}
+
+/// Wait for a run that must fail: exit 1, its reason (the last line on stderr) mentioning
+/// `word`, outcome "failure". The board is stopped once the brakes have had their time (0.7 s
+/// from 0.7 m/s), and the temporary world removed. The JSON summary, and the board.
+fn failed_saying(
+    child: Child,
+    board: ServedBoard,
+    world: &Path,
+    word: &str,
+) -> (serde_json::Value, SimBoard) {
+    let out = child.wait_with_output().unwrap();
+    std::thread::sleep(Duration::from_millis(1200));
+    let board = board.stop().unwrap();
+    let _ = std::fs::remove_file(world);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    let reason = stderr.lines().last().unwrap();
+    assert!(reason.contains(word), "{stderr}");
+    let r: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
+    assert_eq!(r["outcome"], "failure", "{r}");
+    (r, board)
 }
 
 #[test]
 fn a_bumper_pressed_mid_run_stops_the_robot_and_fails_the_run_with_the_reason() {
     let world = short_workspace("bumper");
-    let loaded = load_world(&world).unwrap();
-    let board = serve_board(loaded.world, loaded.profile, 3, BoardPort::Pty, 0.0).unwrap();
-    let child = sparta()
-        .args(["robot", "trees/adaptive_nav.yaml", "--json", "--world"])
-        .arg(&world)
-        .arg("--port")
-        .arg(&board.robot_path)
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
+    let (child, board) = start_on_a_board(&world, 3, 0.0, &[]);
     std::thread::sleep(Duration::from_secs(2));
     board.control.press_front.store(true, std::sync::atomic::Ordering::Relaxed);
-    let out = child.wait_with_output().unwrap();
-    // The brakes' time (0.7 s from 0.7 m/s).
-    std::thread::sleep(Duration::from_millis(1200));
-    let board = board.stop().unwrap();
-    let _ = std::fs::remove_file(&world);
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(1), "{stderr}");
-    let reason = stderr.lines().last().unwrap();
-    assert!(reason.contains("bumper"), "{stderr}");
-    let r: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
-    assert_eq!(r["outcome"], "failure", "{r}");
+    let (r, board) = failed_saying(child, board, &world, "bumper");
     assert_eq!(r["collisions"], 1, "the contact is reported: {r}");
     assert_eq!(r["links"][0]["faults"], 1, "{r}");
     // The board stopped the motors; the robot stands, and the run never drove it on.
@@ -220,17 +221,7 @@ fn a_bumper_pressed_mid_run_stops_the_robot_and_fails_the_run_with_the_reason() 
 #[test]
 fn a_host_that_stalls_past_the_watchdog_finds_the_robot_stopped_and_says_so() {
     let world = short_workspace("watchdog");
-    let loaded = load_world(&world).unwrap();
-    let board = serve_board(loaded.world, loaded.profile, 3, BoardPort::Pty, 0.0).unwrap();
-    let child = sparta()
-        .args(["robot", "trees/adaptive_nav.yaml", "--json", "--world"])
-        .arg(&world)
-        .arg("--port")
-        .arg(&board.robot_path)
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
+    let (child, board) = start_on_a_board(&world, 3, 0.0, &[]);
     std::thread::sleep(Duration::from_secs(2));
     // The host freezes (an overloaded computer) while the robot drives: no DRIVE, STOP or PING
     // reaches the board for 0.6 s.
@@ -239,16 +230,7 @@ fn a_host_that_stalls_past_the_watchdog_finds_the_robot_stopped_and_says_so() {
     signal("-STOP");
     std::thread::sleep(Duration::from_millis(600));
     signal("-CONT");
-    let out = child.wait_with_output().unwrap();
-    std::thread::sleep(Duration::from_millis(1200));
-    let board = board.stop().unwrap();
-    let _ = std::fs::remove_file(&world);
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(1), "{stderr}");
-    let reason = stderr.lines().last().unwrap();
-    assert!(reason.contains("watchdog"), "{stderr}");
-    let r: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
-    assert_eq!(r["outcome"], "failure", "{r}");
+    let (_, board) = failed_saying(child, board, &world, "watchdog");
     assert_eq!(board.stats().watchdog_stops, 1, "{:?}", board.stats());
     assert_eq!(board.sim().speed(), 0.0);
 }

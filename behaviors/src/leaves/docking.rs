@@ -110,16 +110,19 @@ pub fn specs() -> Vec<LeafSpec> {
     ]
 }
 
-fn calibrated_landmark(ctx: &TickCtx<'_>) -> Result<sparta_drivers::world::Landmark, String> {
-    let Some(c) = ctx.shared.calibration.as_ref() else {
-        return Err("no calibration: run `calibrate` first".into());
+/// The landmark of the last calibration, from the prior map; `None`, saying why, without one.
+fn calibrated_landmark(ctx: &mut TickCtx<'_>) -> Option<sparta_drivers::world::Landmark> {
+    let found = match ctx.shared.calibration.as_ref() {
+        None => Err("no calibration: run `calibrate` first".to_owned()),
+        Some(c) => ctx
+            .shared
+            .prior
+            .as_ref()
+            .and_then(|p| p.landmark(&c.landmark))
+            .cloned()
+            .ok_or_else(|| format!("landmark `{}` is not in the prior map", c.landmark)),
     };
-    ctx.shared
-        .prior
-        .as_ref()
-        .and_then(|p| p.landmark(&c.landmark))
-        .cloned()
-        .ok_or_else(|| format!("landmark `{}` is not in the prior map", c.landmark))
+    found.map_err(|why| ctx.say(why)).ok()
 }
 
 /// A manoeuvre step in the odometry frame: a heading to reach, or a distance to cover from a
@@ -149,13 +152,7 @@ impl Leaf for AlignOnAxis {
             ctx.say("`min_axis_m`, `speed_mps` and `rate_deg` must be numbers");
             return Status::Failure;
         };
-        let landmark = match calibrated_landmark(ctx) {
-            Ok(l) => l,
-            Err(why) => {
-                ctx.say(why);
-                return Status::Failure;
-            }
-        };
+        let Some(landmark) = calibrated_landmark(ctx) else { return Status::Failure };
         let correction = ctx.shared.pose_correction;
         let Some(robot) = ctx.robot() else { return Status::Failure };
         let odo = match robot.drive().odometry() {
@@ -275,13 +272,7 @@ impl Leaf for Servo {
                 return Status::Failure;
             }
         };
-        let landmark = match calibrated_landmark(ctx) {
-            Ok(l) => l,
-            Err(why) => {
-                ctx.say(why);
-                return Status::Failure;
-            }
-        };
+        let Some(landmark) = calibrated_landmark(ctx) else { return Status::Failure };
         let Some(robot) = ctx.robot() else { return Status::Failure };
         let result = (|| -> Result<Option<(servo::ServoCommand, f64)>, String> {
             if robot.bumpers().pressed().map_err(|e| e.to_string())?.any() {
