@@ -315,7 +315,9 @@ fn without_localize_dead_reckoning_alone_misses_the_dock() {
     // The same mission with the pose filter's gate at zero σ: every reading is rejected, so the
     // tree navigates on raw dead reckoning (15 % of distance on this world).
     let text = std::fs::read_to_string(repo().join("trees/adaptive_nav.yaml")).unwrap();
-    let text = text.replace("action: localize", "action: localize\n        with: { gate_sigmas: 1.0e-9 }");
+    let line = text.lines().find(|l| l.trim() == "action: localize").expect("adaptive_nav localizes");
+    let indent = &line[..line.len() - line.trim_start().len()];
+    let text = text.replace(line, &format!("{line}\n{indent}with: {{ gate_sigmas: 1.0e-9 }}"));
     let w = world("worlds/workspace_1.yaml");
     let errors: Vec<f64> = (0..3)
         .map(|seed| {
@@ -351,18 +353,23 @@ fn the_safety_guard_stops_an_overrunning_cycle_and_says_why() {
 
 #[test]
 fn the_hybrid_mission_docks_on_vision_where_dead_reckoning_alone_gets_within_decimetres() {
-    // Workspace_1 and the cluttered hall, seed 1: ANS to within 1.2 m of the dock, then
-    // calibration at L1, the manoeuvre onto its axis (repeated until the aspect is within
-    // 0.3°), the servo, and a last squaring up. (Measured: 5 mm and 1.3°, 5 mm and 0.1°;
-    // `adaptive_nav` alone ends 5–7 cm off.)
-    for world_rel in ["worlds/workspace_1.yaml", "worlds/cluttered_hall.yaml"] {
+    // Seed 1 on workspace_1, the cluttered hall and the L corridor (a `via` leg: calibration at
+    // L1 without docking, then on to L2): ANS to within 1.2 m of each leg's pose, calibration
+    // at its landmark, and at the goal the manoeuvre near its axis, the servo closing onto it,
+    // and the turn that squares up on the camera. (`sparta experiment hybrid --seeds 20
+    // --odometry-error 0.15` measures medians of 0.9–1.5 cm and 0.07–0.10°; `adaptive_nav`
+    // alone ends 5–7 cm off.)
+    for (world_rel, legs) in
+        [("worlds/workspace_1.yaml", 1), ("worlds/cluttered_hall.yaml", 1), ("worlds/l_corridor.yaml", 2)]
+    {
         let w = world(world_rel);
         let r =
             run(tree("trees/hybrid_mission.yaml"), w.world, w.profile, &RunOptions::new(1, 300.0), |_, _| {})
                 .unwrap();
         assert_eq!((r.outcome, r.collisions), ("success", 0), "{world_rel}: {:?}", r.reason);
         let (e, h) = (r.final_position_error_m.unwrap(), r.final_heading_error_deg.unwrap());
-        assert!(e < 0.02 && h < 2.0, "{world_rel}: {e:.3} m, {h:.2}° from the docking pose");
-        assert!(r.calibrations >= 3, "at the landmark, on its axis, at the dock: {}", r.calibrations);
+        assert!(e < 0.03 && h.abs() < 0.3, "{world_rel}: {e:.3} m, {h:.2}° from the docking pose");
+        // At each leg's landmark, then near the goal's axis and at the dock.
+        assert!(r.calibrations >= legs + 2, "{world_rel}: {} calibrations", r.calibrations);
     }
 }

@@ -25,52 +25,54 @@ blackboard:
   cycle_s: 0.0               # provided by the tick loop each cycle (0 before the first)
 trees:
   main:
-    reactive_sequence:
-      # Safety guard, re-checked at the start of every SID cycle, before anything moves.
-      - name: no_contact
-        fallback:
-          - invert: { condition: bumper_pressed }
-          - action: abort
-            with: { reason: "bumper contact: stopped" }
-      - name: cycle_within_budget
-        fallback:
-          - check: "cycle_s <= cycle_budget_s"
-          - action: abort
-            with: { reason: "SID cycle overran its budget: stopped" }
-      # Sensing and Integration.
-      - name: sense
-        action: sense
-        with: { sonar_mask: "{sonar_mask}", ir_mask: "{ir_mask}", dither_deg: 22.5 }  # half the sonars' spacing: every other scan hears in the gaps between the beams
-      - name: localize            # keep dead reckoning on the prior map's walls (remove: pure dead reckoning)
-        action: localize
-      - name: integrate
-        action: fuse
-      # Decision: how cluttered is the way ahead (WODF, eq. 4.11), what may the speed be.
-      - name: assess
-        action: assess
-        with: { sonar_mask: "{sonar_mask}", ir_mask: "{ir_mask}", law: braking }
-      - name: danger_sign          # an echo nothing known explains, near: something moved in
-        if: { check: "movers_near > 0" }
-        then: { action: set, with: { key: at_least, value: 2 } }
-        else: { action: set, with: { key: at_least, value: 0 } }
-      - name: choose_sensing       # Table 4.1, by `switching_rule` (band: G bands with hysteresis)
-        action: select_level
-        with:
-          rule: "{switching_rule}"
-          busy_at: "{busy_at}"
-          cluttered_at: "{cluttered_at}"
-          hysteresis: 0.01
-          fixed: "{fixed_level}"
-          at_least: "{at_least}"
-      - name: rules
-        if: { check: "level == 0" }
-        # Rule 1: no sign of danger (sparse sensing chosen, nothing unexplained near) → top speed (within the safe speed of the sparse sensing).
-        then: { action: set, with: { key: speed_cap_mps, value: "{clear_speed_mps}" } }
-        # Rule 2: clutter → a better map (the richer level chosen above) and a lower speed.
-        else:
-          if: { check: "level == 1" }
-          then: { action: set, with: { key: speed_cap_mps, value: "{busy_speed_mps}" } }
-          else: { action: set, with: { key: speed_cap_mps, value: "{cluttered_speed_mps}" } }
-      - name: drive
-        action: navigate
-        with: { goal: "{goal_pose}", speed_mps: "{v_max_mps}", max_speed_mps: "{speed_cap_mps}" }
+    params: { goal: "{goal_pose}" }   # the pose to drive to (a mission leg's, when a tree calls this one)
+    body:
+      reactive_sequence:
+        # Safety guard, re-checked at the start of every SID cycle, before anything moves.
+        - name: no_contact
+          fallback:
+            - invert: { condition: bumper_pressed }
+            - action: abort
+              with: { reason: "bumper contact: stopped" }
+        - name: cycle_within_budget
+          fallback:
+            - check: "cycle_s <= cycle_budget_s"
+            - action: abort
+              with: { reason: "SID cycle overran its budget: stopped" }
+        # Sensing and Integration.
+        - name: sense
+          action: sense
+          with: { sonar_mask: "{sonar_mask}", ir_mask: "{ir_mask}", dither_deg: 22.5 }  # half the sonars' spacing: every other scan hears in the gaps between the beams
+        - name: localize            # keep dead reckoning on the prior map's walls (remove: pure dead reckoning)
+          action: localize
+        - name: integrate
+          action: fuse
+        # Decision: how cluttered is the way ahead (WODF, eq. 4.11), what may the speed be.
+        - name: assess
+          action: assess
+          with: { sonar_mask: "{sonar_mask}", ir_mask: "{ir_mask}", law: braking }
+        - name: danger_sign          # an echo nothing known explains, near: something moved in
+          if: { check: "movers_near > 0" }
+          then: { action: set, with: { key: at_least, value: 2 } }
+          else: { action: set, with: { key: at_least, value: 0 } }
+        - name: choose_sensing       # Table 4.1, by `switching_rule` (band: G bands with hysteresis)
+          action: select_level
+          with:
+            rule: "{switching_rule}"
+            busy_at: "{busy_at}"
+            cluttered_at: "{cluttered_at}"
+            hysteresis: 0.01
+            fixed: "{fixed_level}"
+            at_least: "{at_least}"
+        - name: rules
+          if: { check: "level == 0" }
+          # Rule 1: no sign of danger (sparse sensing chosen, nothing unexplained near) → top speed (within the safe speed of the sparse sensing).
+          then: { action: set, with: { key: speed_cap_mps, value: "{clear_speed_mps}" } }
+          # Rule 2: clutter → a better map (the richer level chosen above) and a lower speed.
+          else:
+            if: { check: "level == 1" }
+            then: { action: set, with: { key: speed_cap_mps, value: "{busy_speed_mps}" } }
+            else: { action: set, with: { key: speed_cap_mps, value: "{cluttered_speed_mps}" } }
+        - name: drive
+          action: navigate
+          with: { goal: "{goal}", speed_mps: "{v_max_mps}", max_speed_mps: "{speed_cap_mps}" }

@@ -37,6 +37,8 @@ pub struct Shared {
     /// The last self-calibration (`calibrate`), and how many there were.
     pub calibration: Option<Calibration>,
     pub calibrations: u32,
+    /// The mission leg under way: an index into the prior map's `legs` (`next_leg` advances it).
+    pub leg: usize,
     nav: Option<NavView>,
     /// Recent echoes nothing settled explains (see [`Shared::movers`]), with the scan number
     /// that heard them.
@@ -80,6 +82,18 @@ impl Shared {
     /// The pose estimate for an odometry pose: dead reckoning, corrected by what `localize` found.
     pub fn pose(&self, odometry: &Isometry2<f64>) -> Isometry2<f64> {
         self.pose_correction * odometry
+    }
+
+    /// The mission leg under way, when the prior map has a mission.
+    pub fn current_leg(&self) -> Option<&crate::nav::Leg> {
+        let legs = &self.prior.as_ref()?.legs;
+        legs.get(self.leg.min(legs.len().checked_sub(1)?))
+    }
+
+    /// Whether the leg under way is the mission's last (the one that docks); true without a
+    /// mission.
+    pub fn on_last_leg(&self) -> bool {
+        self.prior.as_ref().is_none_or(|p| self.leg + 1 >= p.legs.len())
     }
 
     /// The map the robot navigates on: the fused map, with every cell the prior map marks (a

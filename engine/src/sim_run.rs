@@ -133,19 +133,25 @@ pub fn publish(mission: &mut Mission, robot: &mut dyn sparta_drivers::Robot, now
     if let Some(k) = layout.key("cycle_s") {
         mission.blackboard_mut().set(k, Value::Float(cycle_s));
     }
-    if let Some(k) = layout.key("goal_pose")
-        && let Some(goal) = mission.shared().prior.as_ref().and_then(|p| p.goal)
+    let goal = mission.shared().prior.as_ref().and_then(|p| p.goal);
+    let leg = mission.shared().current_leg().map(|l| l.pose);
+    let estimate = robot.drive().odometry().ok().map(|o| mission.shared().pose(&o.pose));
+    for (pose_key, distance_key, pose) in
+        [("goal_pose", "goal_distance_m", goal), ("leg_pose", "leg_distance_m", leg)]
     {
-        let v = vec![goal.translation.vector.x, goal.translation.vector.y, goal.rotation.angle()];
-        mission.blackboard_mut().set(k, Value::Numbers(v));
+        let Some(pose) = pose else { continue };
+        if let Some(k) = layout.key(pose_key) {
+            let v = vec![pose.translation.vector.x, pose.translation.vector.y, pose.rotation.angle()];
+            mission.blackboard_mut().set(k, Value::Numbers(v));
+        }
+        if let (Some(k), Some(p)) = (layout.key(distance_key), estimate) {
+            let d = (p.translation.vector - pose.translation.vector).norm();
+            mission.blackboard_mut().set(k, Value::Float(d));
+        }
     }
-    if let Some(k) = layout.key("goal_distance_m")
-        && let Some(goal) = mission.shared().prior.as_ref().and_then(|p| p.goal)
-        && let Ok(o) = robot.drive().odometry()
-    {
-        let p = mission.shared().pose(&o.pose);
-        let d = (p.translation.vector - goal.translation.vector).norm();
-        mission.blackboard_mut().set(k, Value::Float(d));
+    if let Some(k) = layout.key("last_leg") {
+        let last = mission.shared().on_last_leg();
+        mission.blackboard_mut().set(k, Value::Bool(last));
     }
 }
 

@@ -8,6 +8,7 @@ pub mod assess;
 pub mod calibrate;
 pub mod core;
 pub mod docking;
+pub mod legs;
 pub mod levels;
 pub mod localize;
 pub mod motion;
@@ -32,7 +33,22 @@ pub const PROVIDED_KEYS: &[KeySpec] = &[
     KeySpec {
         name: "goal_distance_m",
         ty: ValueType::Float,
-        doc: "how far the pose estimate is from the docking pose, metres (rule 3: goal close → vision)",
+        doc: "how far the pose estimate is from the docking pose, metres",
+    },
+    KeySpec {
+        name: "leg_pose",
+        ty: ValueType::Numbers,
+        doc: "the pose the mission's current leg drives to [x m, y m, heading rad]: on its landmark's axis at the docking distance, facing it (`next_leg` moves on; the last leg's is `goal_pose`)",
+    },
+    KeySpec {
+        name: "leg_distance_m",
+        ty: ValueType::Float,
+        doc: "how far the pose estimate is from `leg_pose`, metres (rule 3: goal close → vision)",
+    },
+    KeySpec {
+        name: "last_leg",
+        ty: ValueType::Bool,
+        doc: "the current leg is the mission's last, to the goal landmark (earlier legs go to its `via` landmarks)",
     },
 ];
 
@@ -45,6 +61,7 @@ pub fn register_core(registry: &mut Registry) {
         .chain(assess::specs())
         .chain(calibrate::specs())
         .chain(docking::specs())
+        .chain(legs::specs())
         .chain(levels::specs())
         .chain(localize::specs())
         .chain(navigate::specs())

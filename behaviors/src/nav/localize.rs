@@ -229,6 +229,7 @@ mod tests {
             goal: None,
             landmarks: vec![],
             mission: None,
+            legs: vec![],
         };
         (prior.scene(), Profile::sparta())
     }
@@ -400,6 +401,7 @@ mod tests {
             goal: None,
             landmarks: vec![],
             mission: None,
+            legs: vec![],
         }
         .scene();
         let used = |x: f64| {

@@ -12,5 +12,5 @@ pub mod pursuit;
 pub use astar::{path_cost, plan};
 pub use costmap::CostMap;
 pub use guard::Guard;
-pub use prior::PriorMap;
+pub use prior::{Leg, PriorMap};
 pub use pursuit::{lookahead_point, rest_of, steer};

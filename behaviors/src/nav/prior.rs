@@ -24,6 +24,17 @@ pub struct PriorMap {
     pub landmarks: Vec<sparta_drivers::world::Landmark>,
     /// The mission's goal landmark and docking distance, when the world has a mission.
     pub mission: Option<sparta_drivers::world::MissionSpec>,
+    /// The mission's legs in order: one to each `via` landmark, then one to the goal landmark
+    /// (empty without a mission).
+    pub legs: Vec<Leg>,
+}
+
+/// One leg of a mission (SPEC §5): the landmark it ends at, and the pose on that landmark's
+/// axis at the docking distance, facing it, that the leg drives to.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Leg {
+    pub landmark: String,
+    pub pose: Isometry2<f64>,
 }
 
 impl PriorMap {
@@ -33,6 +44,15 @@ impl PriorMap {
             .mission
             .as_ref()
             .and_then(|m| world.landmark(&m.goal_landmark).map(|l| l.docking_pose(m.dock_distance)));
+        let legs = world
+            .mission
+            .iter()
+            .flat_map(|m| m.via.iter().chain(std::iter::once(&m.goal_landmark)).map(move |id| (id, m)))
+            .filter_map(|(id, m)| {
+                let l = world.landmark(id)?;
+                Some(Leg { landmark: id.clone(), pose: l.docking_pose(m.dock_distance) })
+            })
+            .collect();
         Self {
             min: world.min,
             max: world.max,
@@ -40,6 +60,7 @@ impl PriorMap {
             goal,
             landmarks: world.landmarks.clone(),
             mission: world.mission.clone(),
+            legs,
         }
     }
 
@@ -114,6 +135,7 @@ mod tests {
             goal: None,
             landmarks: vec![],
             mission: None,
+            legs: vec![],
         }
     }
 

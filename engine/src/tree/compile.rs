@@ -141,6 +141,10 @@ pub fn compile_entry(set: &TreeSet, registry: &Registry, entry: &str) -> Result<
 
     for k in &provided {
         if let Some(key) = c.layout.key(k.name) {
+            // A provided key only an expression reads has no type yet: it has the tick loop's.
+            if c.layout.value_type(key) == ValueType::Any {
+                let _ = c.layout.declare(k.name, k.ty);
+            }
             if c.layout.value_type(key).accepts(k.ty) && k.ty.accepts(c.layout.value_type(key)) {
                 c.writes.insert(key);
             } else {
