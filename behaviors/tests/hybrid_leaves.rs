@@ -203,23 +203,33 @@ fn align_on_axis_takes_a_calibrated_robot_onto_the_landmark_s_axis_facing_it() {
 #[test]
 fn the_servo_docks_from_an_8_degree_heading_error() {
     // The dissertation's fig. 5.14 case: on the axis 1.6 m out (0.6 m to go), heading 8° off,
-    // either way; 3.2 frames a second. (Measured: 1.2 cm and 0.6° from the docking pose; what is
-    // left is the heading of a robot facing the disk's centre from just off the axis.)
-    for (deg, seed) in [(8.0, 9), (-8.0, 10)] {
+    // either way; 3.2 frames a second. With θ_T = 0 (eq. 5.33 as printed, `aim_past_m` < 0) the
+    // robot ends facing the disk's centre from just off the axis (measured: 1.2 cm and 0.6°);
+    // aiming past the dock (the default) it ends nearer the axis, heading for the aim point,
+    // and `face_axis` after a calibration squares it up on the camera.
+    for (deg, seed, aim_past) in [(8.0, 9, -1.0), (-8.0, 10, -1.0), (8.0, 9, 0.2), (-8.0, 10, 0.2)] {
         let world = lab((8.35, 4.0, f64::to_radians(deg)));
         let mut sim = Sim::new(world.clone(), Profile::sparta(), seed);
         let mut shared = with_prior(&world);
         let mut bench = Bench::new();
         let mut calibrate = bench.leaf("calibrate", vec![]);
         assert_eq!(run(&mut bench, &mut *calibrate, &mut sim, &mut shared).0, Status::Success);
-        let mut servo = bench.leaf("servo", vec![]);
+        let mut servo = bench.leaf("servo", vec![("aim_past_m", float(aim_past))]);
         let (status, note, frames) = run_every(&mut bench, &mut *servo, &mut sim, &mut shared, 1.0 / 3.2);
         assert_eq!(status, Status::Success, "{deg}°: {note:?}");
         let (dp, dh) = docking_error(&sim);
-        assert!(
-            dp < 0.02 && dh < 1.0,
-            "{deg}°: {dp:.3} m and {dh:.2}° from the docking pose after {frames} frames"
-        );
+        let case = format!("{deg}°, aim {aim_past} m past: {dp:.3} m and {dh:.2}° after {frames} frames");
+        assert!(dp < 0.02 && dh < 2.5, "{case}");
+        if aim_past < 0.0 {
+            assert!(dh < 1.0, "{case}");
+            continue;
+        }
+        assert_eq!(run(&mut bench, &mut *calibrate, &mut sim, &mut shared).0, Status::Success);
+        let mut face = bench.leaf("face_axis", vec![]);
+        let (status, note, _) = run(&mut bench, &mut *face, &mut sim, &mut shared);
+        assert_eq!(status, Status::Success, "{deg}°: {note:?}");
+        let (dp2, dh2) = docking_error(&sim);
+        assert!(dh2 < 0.3 && (dp2 - dp).abs() < 0.005, "{case}; squared up: {dp2:.3} m, {dh2:.2}°");
         assert!(sim.speed() < 0.01 && sim.stats().collisions == 0);
     }
 }
@@ -259,4 +269,35 @@ fn the_servo_stops_and_fails_when_the_disk_disappears() {
     assert!(note.as_deref().unwrap_or_default().contains("L1"), "{note:?}");
     assert!(frames <= 4, "{frames}");
     assert!(sim.speed() < 0.01);
+}
+
+#[test]
+fn next_leg_walks_the_via_landmarks_to_the_goal_and_refuses_to_go_past_it() {
+    let mut world = lab((5.0, 4.0, 0.0));
+    world.landmarks.push(Landmark {
+        id: "V1".into(),
+        position: P2::new(5.0, 7.95),
+        normal: -std::f64::consts::FRAC_PI_2,
+        geometry: LandmarkGeometry::default(),
+    });
+    world.mission.as_mut().unwrap().via = vec!["V1".into()];
+    let mut shared = with_prior(&world);
+    let mut bench = Bench::new();
+    let leg = |s: &Shared| s.current_leg().map(|l| (l.landmark.clone(), l.pose.translation.vector));
+    // Leg 1 goes to V1's docking pose, 1 m in front of it (south of it, facing north).
+    let (id, at) = leg(&shared).unwrap();
+    assert_eq!(id, "V1");
+    assert!((at - Vector2::new(5.0, 6.95)).norm() < 1e-9);
+    assert!(!shared.on_last_leg());
+    let mut next = bench.leaf("next_leg", vec![]);
+    let mut bb = bench.blackboard();
+    let (status, note) = tick(&mut *next, &mut bb, &mut shared, None, 0.1, false);
+    assert_eq!(status, Status::Success);
+    assert_eq!(note.as_deref(), Some("leg 2 of 2: to landmark L1"));
+    assert_eq!(leg(&shared).unwrap().0, "L1");
+    assert!(shared.on_last_leg());
+    let (status, note) = tick(&mut *next, &mut bb, &mut shared, None, 0.1, false);
+    assert_eq!(status, Status::Failure);
+    assert_eq!(note.as_deref(), Some("leg 2 of 2 is the last"));
+    assert_eq!(leg(&shared).unwrap().0, "L1", "a refused next_leg leaves the leg as it was");
 }

@@ -7,6 +7,12 @@
 //! so a positive ω turns towards it) and θ_T = 0; both saturated at the profile's limits. The
 //! speed never reverses: a servo that overshoots stops (the dock distance is approached from
 //! afar, and backing blind is not this law's business).
+//!
+//! Steering on θ_T = 0 drives along the line to the landmark, so an offset from its axis shrinks
+//! only in proportion to the distance. [`bearing_target`] adds what sparta does beyond the
+//! dissertation: θ_T is where the landmark appears when heading for a point of the axis just
+//! past the dock distance (by the calibrated pose estimate), so the servo also closes onto the
+//! axis; on the axis it is 0, the dissertation's law.
 
 use sparta_drivers::profile::Servo;
 
@@ -29,9 +35,26 @@ pub fn command(gains: &Servo, bearing: f64, distance_m: f64, target_m: f64) -> S
     ServoCommand { v_mps: v, omega_radps: omega, arrived }
 }
 
+/// θ_T for a robot at `estimate` heading for the point of `landmark`'s axis `aim_m` out from
+/// its face: the bearing at which the landmark then appears (positive to the left). 0 on the
+/// axis; the sign of the offset's side elsewhere.
+pub fn bearing_target(
+    landmark: &crate::hybrid::calibrate::LandmarkPose,
+    estimate: &nalgebra::Isometry2<f64>,
+    aim_m: f64,
+) -> f64 {
+    let p = nalgebra::Point2::from(estimate.translation.vector);
+    let normal = nalgebra::Vector2::new(landmark.normal.cos(), landmark.normal.sin());
+    let aim = landmark.position + normal * aim_m;
+    let (to_landmark, to_aim) = (landmark.position - p, aim - p);
+    super::wrap(to_landmark.y.atan2(to_landmark.x) - to_aim.y.atan2(to_aim.x))
+}
+
 #[cfg(test)]
 mod tests {
     use sparta_drivers::Profile;
+
+    use crate::hybrid::calibrate::LandmarkPose;
 
     use super::*;
 
@@ -62,6 +85,52 @@ mod tests {
         let c = command(&gains(), 0.0, 0.97, 1.0);
         assert!(c.arrived && c.v_mps == 0.0, "never backs: {c:?}");
         assert!((command(&gains(), 0.01, 0.97, 1.0).omega_radps - 0.01).abs() < 1e-12, "still steers");
+    }
+
+    #[test]
+    fn the_bearing_target_aims_past_the_dock_onto_the_axis() {
+        // The landmark at the origin facing +x; aim at the axis 0.8 m out.
+        let l = LandmarkPose { position: nalgebra::Point2::origin(), normal: 0.0 };
+        let on_axis = nalgebra::Isometry2::new(nalgebra::Vector2::new(2.0, 0.0), std::f64::consts::PI);
+        assert!(bearing_target(&l, &on_axis, 0.8).abs() < 1e-12);
+        // 0.1 m off the axis (+y), 2 m out: heading for the aim point, 1.2 m ahead along x and
+        // 0.1 m across, the landmark appears atan(0.1/1.2) − atan(0.1/2) = 4.764° − 2.862° =
+        // 1.901° to the right (negative).
+        let off = nalgebra::Isometry2::new(nalgebra::Vector2::new(2.0, 0.1), std::f64::consts::PI);
+        let want = (0.1f64 / 2.0).atan() - (0.1f64 / 1.2).atan();
+        assert!((bearing_target(&l, &off, 0.8) - want).abs() < 1e-12);
+        assert!((want.to_degrees() + 1.901).abs() < 1e-3);
+        // The heading does not matter: it is a bearing between two directions.
+        let turned = nalgebra::Isometry2::new(nalgebra::Vector2::new(2.0, 0.1), 2.0);
+        assert!((bearing_target(&l, &turned, 0.8) - want).abs() < 1e-12);
+    }
+
+    #[test]
+    fn steering_on_the_bearing_target_closes_onto_the_axis() {
+        // As fig. 5.14's case below, but 0.1 m off the axis and steering on θ − θ_T with the aim
+        // 0.2 m past the dock: at the dock the offset is far below θ_T = 0's (which keeps 1/1.8
+        // of it).
+        let gains = Profile::sparta().servo;
+        let l = LandmarkPose { position: nalgebra::Point2::origin(), normal: 0.0 };
+        let (target, dt) = (1.0, 1.0 / 3.2);
+        let (mut x, mut y, mut h) = (1.8f64, 0.1f64, std::f64::consts::PI);
+        for _ in 0..200 {
+            let distance = x.hypot(y);
+            let bearing = super::super::wrap((-y).atan2(-x) - h);
+            let aim =
+                bearing_target(&l, &nalgebra::Isometry2::new(nalgebra::Vector2::new(x, y), h), target - 0.2);
+            let c = command(&gains, bearing - aim, distance, target);
+            if c.arrived {
+                break;
+            }
+            for _ in 0..10 {
+                h += c.omega_radps * dt / 10.0;
+                x += c.v_mps * h.cos() * dt / 10.0;
+                y += c.v_mps * h.sin() * dt / 10.0;
+            }
+        }
+        assert!((x.hypot(y) - target).abs() <= gains.tolerance_m + 1e-9);
+        assert!(y.abs() < 0.1 / 1.8 / 2.0, "{y} m off the axis");
     }
 
     #[test]

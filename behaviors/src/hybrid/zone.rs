@@ -74,7 +74,22 @@ pub struct CalibrationRegion {
     pub max_aspect: f64,
 }
 
+/// The largest aspect the landmark measurement is trusted at: the vision suite measures up to 60°.
+pub const MAX_CALIBRATION_ASPECT_DEG: f64 = 60.0;
+
 impl CalibrationRegion {
+    /// The region of a robot profile's camera and landmarks: from where the primary disk
+    /// (radius R) first fits the image's height, 2 f_y R / height, out to the detection range,
+    /// and up to [`MAX_CALIBRATION_ASPECT_DEG`] off the axis.
+    pub fn of_profile(profile: &sparta_drivers::Profile) -> Self {
+        let height = profile.camera.height.max(1) as f64;
+        Self {
+            min_m: 2.0 * profile.camera.fy * profile.landmark.primary_radius / height,
+            max_m: profile.landmark_range_m,
+            max_aspect: MAX_CALIBRATION_ASPECT_DEG.to_radians(),
+        }
+    }
+
     /// The radius of the largest circle round `point` inside the region of `landmark`; 0 when
     /// `point` is outside it.
     pub fn room_round(&self, landmark: &LandmarkPose, point: Point2<f64>) -> f64 {
@@ -178,6 +193,17 @@ mod tests {
         // Behind the face, or beyond the range: nowhere.
         assert_eq!(r.room_round(&l, Point2::new(-1.0, 0.0)), 0.0);
         assert_eq!(r.room_round(&l, Point2::new(4.5, 0.0)), 0.0);
+    }
+
+    #[test]
+    fn the_sparta_profile_calibrates_from_where_the_disk_fits_to_the_detection_range() {
+        let p = sparta_drivers::Profile::sparta();
+        let r = CalibrationRegion::of_profile(&p);
+        // f_y = 600 px, R = 0.25 m, 480 rows: 2 × 600 × 0.25 / 480 = 0.625 m; out to 4 m, 60°.
+        assert!((r.min_m - 2.0 * p.camera.fy * p.landmark.primary_radius / 480.0).abs() < 1e-12);
+        assert!(r.min_m > 0.5 && r.min_m < 0.7, "{r:?}");
+        assert_eq!(r.max_m, p.landmark_range_m);
+        assert!((r.max_aspect - PI / 3.0).abs() < 1e-12);
     }
 
     #[test]

@@ -36,7 +36,7 @@ pub fn specs() -> Vec<LeafSpec> {
                     ty: ValueType::Text,
                     unit: "",
                     default: Some(Literal::Text("")),
-                    doc: "the landmark's id in the world file (empty: the mission's goal landmark)",
+                    doc: "the landmark's id in the world file (empty: the current mission leg's, see `next_leg`)",
                 },
                 ParamSpec {
                     name: "scan_deg",
@@ -77,6 +77,11 @@ pub fn specs() -> Vec<LeafSpec> {
                 ty: ValueType::Float,
                 doc: "θ of the last calibration, degrees",
             },
+            KeySpec {
+                name: "facing_error_deg",
+                ty: ValueType::Float,
+                doc: "the calibrated heading less the heading that faces the landmark along its axis, degrees",
+            },
         ],
         factory: |args: &Args| {
             Ok(Box::new(Calibrate {
@@ -88,6 +93,7 @@ pub fn specs() -> Vec<LeafSpec> {
                     args.fixed_key("calibrations")?,
                     args.fixed_key("landmark_distance_m")?,
                     args.fixed_key("landmark_aspect_deg")?,
+                    args.fixed_key("facing_error_deg")?,
                 ],
                 state: None,
             }))
@@ -112,7 +118,7 @@ struct Calibrate {
     scan: Input,
     step: Input,
     max_jump: Input,
-    keys: [Key; 3],
+    keys: [Key; 4],
     state: Option<Looking>,
 }
 
@@ -149,8 +155,8 @@ impl Leaf for Calibrate {
         }
         let id = match self.landmark.get(ctx.bb) {
             Some(Value::Text(t)) if !t.is_empty() => t.clone(),
-            _ => match ctx.shared.prior.as_ref().and_then(|p| p.mission.as_ref()) {
-                Some(m) => m.goal_landmark.clone(),
+            _ => match ctx.shared.current_leg() {
+                Some(leg) => leg.landmark.clone(),
                 None => {
                     ctx.say("no `landmark` given and the world has no mission");
                     return Status::Failure;
@@ -224,12 +230,32 @@ impl Leaf for Calibrate {
             Ok(None) => Status::Running,
             Ok(Some((calibration, odometry))) => {
                 self.state = None;
+                let before = correction * odometry;
+                let s = &calibration.sighting;
+                let text = format!(
+                    "{}: D {:.3} m, aspect {:+.2}°, bearing {:+.2}° at pan {:+.1}°; the estimate moved {:.3} m, {:+.2}°",
+                    calibration.landmark,
+                    s.distance_m,
+                    s.aspect.to_degrees(),
+                    s.bearing.to_degrees(),
+                    s.pan.to_degrees(),
+                    (calibration.pose.translation.vector - before.translation.vector).norm(),
+                    wrap_angle(calibration.pose.rotation.angle() - before.rotation.angle()).to_degrees()
+                );
+                ctx.say(text);
                 // From now on the estimate is the calibrated pose, carried by odometry.
                 ctx.shared.pose_correction = calibration.pose * odometry.inverse();
                 ctx.shared.calibrations += 1;
                 ctx.bb.set(self.keys[0], Value::Int(ctx.shared.calibrations as i64));
                 ctx.bb.set(self.keys[1], Value::Float(calibration.sighting.distance_m));
                 ctx.bb.set(self.keys[2], Value::Float(calibration.sighting.aspect.to_degrees()));
+                let facing = match prior_landmark.as_ref() {
+                    Some(l) => {
+                        wrap_angle(calibration.pose.rotation.angle() - l.normal - std::f64::consts::PI)
+                    }
+                    None => 0.0,
+                };
+                ctx.bb.set(self.keys[3], Value::Float(facing.to_degrees()));
                 ctx.shared.calibration = Some(calibration);
                 Status::Success
             }

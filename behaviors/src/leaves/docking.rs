@@ -66,8 +66,35 @@ pub fn specs() -> Vec<LeafSpec> {
             writes: &[],
             factory: |args: &Args| {
                 Ok(Box::new(AlignOnAxis {
-                    min_axis: args.input("min_axis_m")?,
+                    min_axis: Some(args.input("min_axis_m")?),
                     speed: args.input("speed_mps")?,
+                    rate: args.input("rate_deg")?,
+                    plan: None,
+                }))
+            },
+        },
+        LeafSpec {
+            name: "face_axis",
+            kind: LeafKind::Action,
+            doc: "Turns on the spot until the pose estimate faces the calibrated landmark along its \
+                  axis (the docking pose's heading), by odometry: after a `calibrate` at the dock, \
+                  the fine heading from the secondary disk's parallax. Fails without a calibration.",
+            params: &const {
+                [ParamSpec {
+                    name: "rate_deg",
+                    dir: ParamDir::In,
+                    ty: ValueType::Float,
+                    unit: "°/s",
+                    default: Some(Literal::Float(10.0)),
+                    doc: "largest turn rate",
+                }]
+            },
+            reads: &[],
+            writes: &[],
+            factory: |args: &Args| {
+                Ok(Box::new(AlignOnAxis {
+                    min_axis: None,
+                    speed: Input::Literal(Value::Float(0.0)),
                     rate: args.input("rate_deg")?,
                     plan: None,
                 }))
@@ -79,17 +106,29 @@ pub fn specs() -> Vec<LeafSpec> {
             doc: "The visual servo (eq. 5.33): with the camera facing forwards, tracks the calibrated \
                   landmark's disk frame by frame (a circle Hough transform round the last detection), \
                   steers on its bearing and closes the distance to `distance_m` with the profile's gains \
-                  and saturations; succeeds, stopped, within the profile's tolerance. Fails when the disk \
-                  is lost for 3 frames in a row, or a bumper closes.",
+                  and saturations; succeeds, stopped, within the profile's tolerance. θ_T aims the robot \
+                  at the point of the landmark's axis `aim_past_m` past the dock (by the calibrated \
+                  pose estimate), so that it closes onto the axis as it approaches. Fails when the \
+                  disk is lost for 3 frames in a row, or a bumper closes.",
             params: &const {
-                [ParamSpec {
-                    name: "distance_m",
-                    dir: ParamDir::In,
-                    ty: ValueType::Float,
-                    unit: "m",
-                    default: Some(Literal::Float(0.0)),
-                    doc: "D_T, camera to landmark (0: the mission's dock_distance)",
-                }]
+                [
+                    ParamSpec {
+                        name: "distance_m",
+                        dir: ParamDir::In,
+                        ty: ValueType::Float,
+                        unit: "m",
+                        default: Some(Literal::Float(0.0)),
+                        doc: "D_T, camera to landmark (0: the mission's dock_distance)",
+                    },
+                    ParamSpec {
+                        name: "aim_past_m",
+                        dir: ParamDir::In,
+                        ty: ValueType::Float,
+                        unit: "m",
+                        default: Some(Literal::Float(0.2)),
+                        doc: "how far past the dock along the axis to aim (negative: θ_T = 0, eq. 5.33 as printed)",
+                    },
+                ]
             },
             reads: &[],
             writes: &[KeySpec {
@@ -100,6 +139,7 @@ pub fn specs() -> Vec<LeafSpec> {
             factory: |args: &Args| {
                 Ok(Box::new(Servo {
                     distance: args.input("distance_m")?,
+                    aim_past: args.input("aim_past_m")?,
                     key: args.fixed_key("servo_distance_m")?,
                     last: None,
                     last_at: (0.0, 0.0, 0.0),
@@ -133,8 +173,9 @@ enum Goal {
     Distance { from: Option<f64>, length: f64, heading: f64 },
 }
 
+/// `align_on_axis`, or with no `min_axis` `face_axis` (its last turn only).
 struct AlignOnAxis {
-    min_axis: Input,
+    min_axis: Option<Input>,
     speed: Input,
     rate: Input,
     /// The steps still to do, the current one last.
@@ -146,12 +187,15 @@ impl Leaf for AlignOnAxis {
         if !ctx.resumed {
             self.plan = None;
         }
-        let (Some(min_axis), Some(speed), Some(rate)) =
-            (self.min_axis.f64(ctx.bb), self.speed.f64(ctx.bb), self.rate.f64(ctx.bb))
-        else {
-            ctx.say("`min_axis_m`, `speed_mps` and `rate_deg` must be numbers");
+        let min_axis = self.min_axis.as_ref().map(|m| m.f64(ctx.bb));
+        let (Some(speed), Some(rate)) = (self.speed.f64(ctx.bb), self.rate.f64(ctx.bb)) else {
+            ctx.say("`speed_mps` and `rate_deg` must be numbers");
             return Status::Failure;
         };
+        if min_axis == Some(None) {
+            ctx.say("`min_axis_m` must be a number");
+            return Status::Failure;
+        }
         let Some(landmark) = calibrated_landmark(ctx) else { return Status::Failure };
         let correction = ctx.shared.pose_correction;
         let Some(robot) = ctx.robot() else { return Status::Failure };
@@ -166,6 +210,9 @@ impl Leaf for AlignOnAxis {
             let along = out.dot(&nalgebra::Vector2::new(pose.normal.cos(), pose.normal.sin()));
             // The steps in the odometry frame: the correction only turns and shifts them.
             let turn_frame = odo.pose.rotation.angle() - estimate.rotation.angle();
+            let Some(Some(min_axis)) = min_axis else {
+                return vec![Goal::Heading(wrap_angle(pose.normal + std::f64::consts::PI + turn_frame))];
+            };
             let mut heading = estimate.rotation.angle();
             let mut goals = vec![];
             for step in onto_axis(&pose, &estimate, along.max(min_axis)) {
@@ -239,6 +286,7 @@ impl Leaf for AlignOnAxis {
 
 struct Servo {
     distance: Input,
+    aim_past: Input,
     key: Key,
     /// The disk as last tracked, its distance, and the odometry (distance driven, heading) then.
     last: Option<Circle>,
@@ -272,7 +320,12 @@ impl Leaf for Servo {
                 return Status::Failure;
             }
         };
+        let Some(aim_past) = self.aim_past.f64(ctx.bb) else {
+            ctx.say("`aim_past_m` must be a number");
+            return Status::Failure;
+        };
         let Some(landmark) = calibrated_landmark(ctx) else { return Status::Failure };
+        let correction = ctx.shared.pose_correction;
         let Some(robot) = ctx.robot() else { return Status::Failure };
         let result = (|| -> Result<Option<(servo::ServoCommand, f64)>, String> {
             if robot.bumpers().pressed().map_err(|e| e.to_string())?.any() {
@@ -330,7 +383,20 @@ impl Leaf for Servo {
             self.last = Some(circle);
             self.last_at = (distance, odo.distance_m, odo.pose.rotation.angle());
             let bearing = bearing_of_circle(camera, &circle) + pan;
-            let command = servo::command(&profile.servo, bearing, distance, target);
+            // Where the robot is, from this frame: the landmark at `distance` and `bearing` off the
+            // estimate's heading (odometry turns err little; its distances do).
+            let heading = (correction * odo.pose).rotation.angle();
+            let seen_from = landmark.position
+                - distance * nalgebra::Vector2::new((heading + bearing).cos(), (heading + bearing).sin());
+            let aim = match aim_past {
+                a if a >= 0.0 => servo::bearing_target(
+                    &LandmarkPose::from(&landmark),
+                    &nalgebra::Isometry2::new(seen_from.coords, heading),
+                    target - a,
+                ),
+                _ => 0.0,
+            };
+            let command = servo::command(&profile.servo, bearing - aim, distance, target);
             Ok(Some((command, distance)))
         })();
         match result {
