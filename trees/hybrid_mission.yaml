@@ -1,62 +1,85 @@
-# Hybrid navigation (SPEC §5, dissertation ch. 6): the three stages of a leg to the mission's
-# goal landmark — initialise, dead-reckoning navigation with ANS (adaptive_nav.yaml, as a
-# subtree), vision-based final approach (self-calibration, the docking manoeuvre, visual servo).
+# Hybrid navigation (SPEC §5, dissertation ch. 6): the three stages of each leg of the mission —
+# initialise (face the leg's landmark), dead-reckoning navigation with ANS (adaptive_nav.yaml, as
+# a subtree), vision-based final approach. A leg to a `via` landmark ends with a
+# self-calibration there; the last leg, to the goal landmark, with the docking manoeuvre and the
+# visual servo.
 #
 #   sparta run trees/hybrid_mission.yaml --world worlds/workspace_1.yaml --json
 #
 # Rule 3, "goal close → vision", is the `goal_close` check below: the ANS stage runs until the
-# pose estimate is within `vision_within_m` of the docking pose, and the camera takes over.
+# pose estimate is within `vision_within_m` of the leg's pose (`leg_pose`), and the camera takes over.
 description: Dead reckoning with ANS to the goal's target zone, then calibration at the landmark and visual-servo docking.
 include: [adaptive_nav.yaml]
 main: hybrid
 blackboard:
   vision_within_m: 1.2       # rule 3: this close to the docking pose (by the estimate), use vision
   calibrations: 0
-  on_axis_deg: 0.3           # on the landmark's axis: the aspect within this (0.3° at 1.4 m is 7 mm)
+  on_axis_deg: 4.0           # near the landmark's axis: the aspect within this (4° at 2 m is 14 cm; the servo closes the rest)
+  facing_deg: 0.2            # squared up: the calibrated heading within this of the docking pose's
   cycle_budget_s: 0.6        # a cycle that grabs a frame (0.2 s) and senses all round (0.26 s) is not an overrun
 trees:
   hybrid:
     sequence:
-      # Stage 1, initialise: find the goal landmark and take the pose it gives, if it is in
-      # view from the start (it need not be: dead reckoning then starts from the start pose).
+      # Stage 1, initialise: find the first leg's landmark and take the pose it gives, if it is
+      # in view from the start (it need not be: dead reckoning then starts from the start pose).
       - name: initialise
         force_success: { action: calibrate, with: { scan_deg: 90 } }
-      # Stage 2, dead reckoning with ANS until the goal is close (rule 3).
-      - name: dead_reckoning
-        reactive_fallback:
-          - name: goal_close
-            check: "goal_distance_m <= vision_within_m"
-          - subtree: main
-      # Stage 3, vision: calibrate at the landmark (scanning wider, then backing off, when it is
-      # not where the estimate says), get onto its axis, calibrate again there, servo to dock.
+      # Legs to `via` landmarks: there and calibrate, without docking.
+      - name: via_legs
+        while: "!last_leg"
+        do:
+          - subtree: to_the_landmark
+          - action: next_leg
+      - subtree: to_the_landmark
+      # Stage 3 of the last leg: get near the goal landmark's axis, calibrate again there, and
+      # servo to dock, closing onto the axis on the way.
       - name: final_approach
         sequence:
-          - action: stop
-          - name: find_landmark
-            fallback:
-              - action: calibrate
-              - action: calibrate
-                with: { scan_deg: 150 }
-              - sequence:
-                  - action: drive_distance
-                    with: { distance_m: -0.5, speed_mps: 0.2 }
-                  - action: calibrate
-                    with: { scan_deg: 180 }
-          # Dead reckoning errs on the manoeuvre too (15 % of a metre is 15 cm): calibrate
-          # again on the axis, and repeat the manoeuvre until the aspect says the robot is on it.
+          # Dead reckoning errs on the manoeuvre too (a sideways step of a few centimetres errs
+          # by as much): calibrate again, and repeat until the aspect says the robot is near the
+          # axis; the servo steers onto it from there, on the camera.
           - name: onto_the_axis
             retry: 5
             do:
               sequence:
                 - action: align_on_axis
+                  with: { min_axis_m: 2.0 }
                 - action: calibrate
                 - check: "math::abs(landmark_aspect_deg) <= on_axis_deg"
           - name: dock
             action: servo
-          # Fine heading and position at the dock: the aspect from the secondary disk's parallax,
-          # and a last manoeuvre onto the axis where the servo stopped.
+          # Fine heading at the dock, from the secondary disk's parallax: turn (on the spot, so
+          # the position stays) until the calibrated heading faces along the axis.
           - name: square_up
             sequence:
               - action: calibrate
-              - action: align_on_axis
-                with: { min_axis_m: 0.0 }
+              - retry: 5
+                do:
+                  fallback:
+                    - check: "math::abs(facing_error_deg) <= facing_deg"
+                    - sequence:
+                        - action: face_axis
+                        - action: calibrate
+                        - check: "math::abs(facing_error_deg) <= facing_deg"
+  # Stages 2 and 3 of a leg up to the calibration: dead reckoning with ANS until the leg's
+  # landmark is close (rule 3), then calibration at it — scanning wider, then backing off, when
+  # it is not where the estimate says.
+  to_the_landmark:
+    sequence:
+      - name: dead_reckoning
+        reactive_fallback:
+          - name: goal_close
+            check: "leg_distance_m <= vision_within_m"
+          - subtree: main
+            with: { goal: "{leg_pose}" }
+      - action: stop
+      - name: find_landmark
+        fallback:
+          - action: calibrate
+          - action: calibrate
+            with: { scan_deg: 150 }
+          - sequence:
+              - action: drive_distance
+                with: { distance_m: -0.5, speed_mps: 0.2 }
+              - action: calibrate
+                with: { scan_deg: 180 }

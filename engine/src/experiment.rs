@@ -140,7 +140,7 @@ pub struct Sample {
 }
 
 impl Sample {
-    fn of(mission: &Mission, sim: &Sim) -> Self {
+    pub(crate) fn of(mission: &Mission, sim: &Sim) -> Self {
         let bb = mission.blackboard();
         let value = |name: &str| bb.layout().key(name).and_then(|k| bb.get(k));
         let position = |pose: Isometry2<f64>| P2::from(pose.translation.vector);
@@ -187,6 +187,16 @@ pub fn check_tree(
         sim_run::apply_overrides(&mut mission, &strategy.overrides())
             .map_err(|e| format!("strategy `{}`: {e}", strategy.name()))?;
     }
+    check_overrides(program, overrides)
+}
+
+/// Check that `program` takes `overrides` (`--set`): every key is the tree's, once, with a value
+/// of its type. Returns them as the runs will apply them (an int given for a float key becomes
+/// a float).
+pub fn check_overrides(
+    program: &Arc<Program>,
+    overrides: &[(String, Value)],
+) -> Result<Vec<(String, Value)>, String> {
     let mut mission = Mission::new(program.clone())?;
     let mut applied = Vec::with_capacity(overrides.len());
     for (name, value) in overrides {
@@ -383,7 +393,7 @@ fn summarize_runs(name: &'static str, runs: &[&RunReport], top_speed_mps: f64) -
 
 /// `rows` as text with every column padded to its widest cell, right-aligned where `align` has
 /// `r` at the column's index (left-aligned elsewhere).
-fn aligned(rows: &[Vec<String>], align: &str) -> String {
+pub(crate) fn aligned(rows: &[Vec<String>], align: &str) -> String {
     let cols = rows.iter().map(Vec::len).max().unwrap_or(0);
     let widths: Vec<usize> = (0..cols)
         .map(|c| rows.iter().filter_map(|r| r.get(c)).map(|s| s.chars().count()).max().unwrap_or(0))
@@ -403,7 +413,7 @@ fn aligned(rows: &[Vec<String>], align: &str) -> String {
     rows.iter().map(line).collect::<Vec<_>>().join("\n")
 }
 
-fn fixed(v: Option<f64>, decimals: usize) -> String {
+pub(crate) fn fixed(v: Option<f64>, decimals: usize) -> String {
     v.map_or_else(|| "-".to_owned(), |v| format!("{v:.decimals$}"))
 }
 
@@ -450,20 +460,22 @@ pub fn table(summaries: &[Summary]) -> String {
 /// The runs that did not succeed, one line each (strategy, seed, outcome, reason, and what a
 /// contact touched); `None` when every run succeeded.
 pub fn failures_text(summaries: &[Summary]) -> Option<String> {
-    let rows: Vec<Vec<String>> = summaries
-        .iter()
-        .flat_map(|s| {
-            s.failures.iter().map(move |f| {
-                vec![
-                    s.name.to_owned(),
-                    format!("seed {}", f.seed),
-                    f.outcome.to_owned(),
-                    match &f.contact {
-                        Some(c) => format!("{}: {c}", f.reason.as_deref().unwrap_or_default()),
-                        None => f.reason.clone().unwrap_or_default(),
-                    },
-                ]
-            })
+    failed_runs_text(summaries.iter().flat_map(|s| s.failures.iter().map(move |f| (s.name, f))))
+}
+
+/// Failed runs, one line each, under the name of what ran them; `None` when there are none.
+pub fn failed_runs_text<'a>(failures: impl Iterator<Item = (&'a str, &'a Failure)>) -> Option<String> {
+    let rows: Vec<Vec<String>> = failures
+        .map(|(name, f)| {
+            vec![
+                name.to_owned(),
+                format!("seed {}", f.seed),
+                f.outcome.to_owned(),
+                match &f.contact {
+                    Some(c) => format!("{}: {c}", f.reason.as_deref().unwrap_or_default()),
+                    None => f.reason.clone().unwrap_or_default(),
+                },
+            ]
         })
         .collect();
     (!rows.is_empty()).then(|| aligned(&rows, "lrll"))
@@ -488,10 +500,10 @@ fn color(strategy: Strategy) -> RGBColor {
 
 const UNKNOWN: RGBColor = RGBColor(150, 75, 0);
 const MOVING: RGBColor = RGBColor(128, 0, 160);
-const LEGEND_W: u32 = 300;
+pub(crate) const LEGEND_W: u32 = 300;
 
 /// How an entry of the legend panel is drawn.
-enum Mark {
+pub(crate) enum Mark {
     Line(RGBColor),
     Thin(RGBColor),
     Dashed(RGBColor),
@@ -555,7 +567,11 @@ fn plot_trajectories(path: &Path, world: &World, profile: &Profile, traced: &[&T
 }
 
 /// Bounds, obstacles, moving obstacles' paths, landmarks, the start and the docking pose.
-fn draw_world(chart: &mut MapChart<'_, '_>, world: &World, profile: &Profile) -> Result<(), String> {
+pub(crate) fn draw_world(
+    chart: &mut MapChart<'_, '_>,
+    world: &World,
+    profile: &Profile,
+) -> Result<(), String> {
     draw_plan(chart, world)?;
     chart
         .draw_series(
@@ -609,7 +625,7 @@ fn draw_pose(
     Ok(())
 }
 
-fn draw_legend(area: &Canvas<'_>, entries: &[(String, Mark)]) -> Result<(), String> {
+pub(crate) fn draw_legend(area: &Canvas<'_>, entries: &[(String, Mark)]) -> Result<(), String> {
     let font = ("sans-serif", 17).into_font();
     for (k, (label, mark)) in entries.iter().enumerate() {
         let y = 70 + 30 * k as i32;

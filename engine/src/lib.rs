@@ -11,6 +11,7 @@ pub mod error_surface;
 pub mod experiment;
 pub mod expr;
 pub mod hardware;
+pub mod hybrid_experiment;
 mod internal;
 pub mod landmarks;
 pub mod map_eval;

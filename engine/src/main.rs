@@ -239,6 +239,43 @@ enum ExperimentCommand {
     /// (`fixed-richest`) on the same seeds; compare success, contacts, clearance, speed, time
     /// and docking error.
     Ans(AnsArgs),
+    /// The three-stage hybrid plan (§5, ch. 6): the mission tree docks at the goal landmark on
+    /// many seeds; a table of success, contacts, calibrations and final errors against the
+    /// docking pose, and with --plot the dissertation's fig. 6.1 (the legs, the dead-reckoning
+    /// uncertainty ellipses and the target zones, under the first seed's path).
+    Hybrid(HybridArgs),
+}
+
+#[derive(clap::Args)]
+struct HybridArgs {
+    /// The world to run in (it needs a mission).
+    #[arg(long)]
+    world: PathBuf,
+    /// Runs, on seeds first-seed, first-seed + 1, ...
+    #[arg(long)]
+    seeds: u64,
+    /// The mission tree.
+    #[arg(long, default_value = "trees/hybrid_mission.yaml")]
+    tree: PathBuf,
+    /// The first seed.
+    #[arg(long, default_value_t = 0)]
+    first_seed: u64,
+    /// Simulated seconds after which a run ends as a timeout.
+    #[arg(long, default_value_t = 600.0)]
+    max_time: f64,
+    /// Simulate this dead-reckoning error (1 σ per metre driven, e.g. 0.15) in place of the
+    /// world's `odometry_error`.
+    #[arg(long, value_name = "FRACTION")]
+    odometry_error: Option<f64>,
+    /// Start the runs with blackboard key KEY set to VALUE (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+    /// Draw hybrid_plan.png (fig. 6.1) into this directory.
+    #[arg(long, value_name = "DIR")]
+    plot: Option<PathBuf>,
+    /// Print one JSON object on stdout.
+    #[arg(long)]
+    json: bool,
 }
 
 #[derive(clap::Args)]
@@ -474,6 +511,7 @@ fn main() -> ExitCode {
         Command::Profile { command: ProfileCommand::Show { profile, json } } => profile_show(&profile, json),
         Command::World { command: WorldCommand::Check { world, json } } => world_check(&world, json),
         Command::Experiment { command: ExperimentCommand::Ans(args) } => experiment_ans(&args),
+        Command::Experiment { command: ExperimentCommand::Hybrid(args) } => experiment_hybrid(&args),
         Command::Robot {
             tree,
             world,
@@ -1268,13 +1306,13 @@ fn ans_plan(a: &AnsArgs) -> Result<experiment::Plan, String> {
 }
 
 /// A progress bar on stderr for `len` runs (drawn only when stderr is a terminal).
-fn progress(len: u64) -> indicatif::ProgressBar {
+fn progress(len: u64, what: &'static str) -> indicatif::ProgressBar {
     let bar = indicatif::ProgressBar::new(len);
     let template = "{msg} [{bar:40}] {pos}/{len} runs, {elapsed}";
     if let Ok(style) = indicatif::ProgressStyle::with_template(template) {
         bar.set_style(style.progress_chars("=> "));
     }
-    bar.set_message("experiment ans");
+    bar.set_message(what);
     bar
 }
 
@@ -1308,7 +1346,7 @@ fn experiment_ans(a: &AnsArgs) -> ExitCode {
         return ExitCode::from(BAD_INPUT);
     }
     let wall = Instant::now();
-    let bar = progress(plan.seeds * plan.strategies.len() as u64);
+    let bar = progress(plan.seeds * plan.strategies.len() as u64, "experiment ans");
     let trials = experiment::run_trials(&program, &loaded.world, &loaded.profile, &plan, || bar.inc(1));
     bar.finish_and_clear();
     let trials = match trials {
@@ -1350,6 +1388,122 @@ fn experiment_ans(a: &AnsArgs) -> ExitCode {
             top_speed_mps: top,
             overrides: experiment::overrides_json(&plan.overrides),
             strategies,
+        };
+        out!("{}", serde_json::to_string(&result).unwrap_or_default());
+    }
+    ExitCode::SUCCESS
+}
+
+/// The plan of `sparta experiment hybrid`, or why its flags are bad input.
+fn hybrid_plan(a: &HybridArgs) -> Result<sparta_engine::hybrid_experiment::Plan, String> {
+    if a.seeds == 0 {
+        return Err("--seeds must be at least 1".into());
+    }
+    if a.first_seed.checked_add(a.seeds).is_none() {
+        return Err("--first-seed + --seeds overflows the seed range".into());
+    }
+    if !(a.max_time.is_finite() && a.max_time > 0.0) {
+        return Err("--max-time must be a positive number of seconds".into());
+    }
+    if let Some(e) = a.odometry_error
+        && !(e.is_finite() && (0.0..1.0).contains(&e))
+    {
+        return Err(format!("--odometry-error {e}: expected a fraction of the distance driven, 0 ≤ e < 1"));
+    }
+    let overrides = a.set.iter().map(|s| experiment::parse_setting(s)).collect::<Result<_, _>>()?;
+    Ok(sparta_engine::hybrid_experiment::Plan {
+        first_seed: a.first_seed,
+        seeds: a.seeds,
+        max_time_s: a.max_time,
+        odometry_error: a.odometry_error,
+        overrides,
+        trace_first_seed: a.plot.is_some(),
+    })
+}
+
+fn experiment_hybrid(a: &HybridArgs) -> ExitCode {
+    use sparta_engine::hybrid_experiment as hybrid;
+    let mut plan = match hybrid_plan(a) {
+        Ok(p) => p,
+        Err(e) => {
+            err!("error: {e}");
+            return ExitCode::from(BAD_INPUT);
+        }
+    };
+    let program = match load(&a.tree) {
+        Ok(p) => Arc::new(p),
+        Err(code) => return code,
+    };
+    match experiment::check_overrides(&program, &plan.overrides) {
+        Ok(applied) => plan.overrides = applied,
+        Err(e) => {
+            err!("{}: {e}", a.tree.display());
+            return ExitCode::from(BAD_INPUT);
+        }
+    }
+    let loaded = match load_world(&a.world) {
+        Ok(w) => w,
+        Err(code) => return code,
+    };
+    if loaded.world.mission.is_none() {
+        err!("error: {}: the world has no `mission`, so there is nothing to dock at", a.world.display());
+        return ExitCode::from(BAD_INPUT);
+    }
+    if let Some(dir) = &a.plot
+        && let Err(e) = std::fs::create_dir_all(dir)
+    {
+        err!("error: --plot {}: cannot create the directory: {e}", dir.display());
+        return ExitCode::from(BAD_INPUT);
+    }
+    let wall = Instant::now();
+    let bar = progress(plan.seeds, "experiment hybrid");
+    let trials = hybrid::run_trials(&program, &loaded.world, &loaded.profile, &plan, || bar.inc(1));
+    bar.finish_and_clear();
+    let trials = match trials {
+        Ok(t) => t,
+        Err(e) => {
+            err!("error: {e}");
+            return ExitCode::from(BAD_INPUT);
+        }
+    };
+    let world = hybrid::world_for(&loaded.world, &plan);
+    let odometry_error = world.robot.odometry_error.unwrap_or(loaded.profile.odometry.error_fraction);
+    let summary = hybrid::summarize(&trials);
+    let set: String = plan.overrides.iter().map(|(k, v)| format!(", {k} = {v}")).collect();
+    err!(
+        "{}: {} runs (seeds {}..={}, odometry error {odometry_error}{set}) in {:.1} s",
+        a.world.display(),
+        plan.seeds,
+        plan.first_seed,
+        plan.first_seed + (plan.seeds - 1),
+        wall.elapsed().as_secs_f64()
+    );
+    err!("{}", hybrid::table(&loaded.world.name, &summary));
+    if let Some(failed) = experiment::failed_runs_text(summary.failures.iter().map(|f| ("hybrid", f))) {
+        err!("\nruns that did not succeed:\n{failed}");
+    }
+    if let Some(dir) = &a.plot {
+        let path = dir.join("hybrid_plan.png");
+        if let Err(e) = hybrid::plot(&path, &world, &loaded.profile, &trials) {
+            err!("error: {e}");
+            return ExitCode::from(1);
+        }
+        err!(
+            "\nplanned legs (fig. 6.1):\n{}",
+            hybrid::legs_text(&hybrid::planned_legs(&world, &loaded.profile))
+        );
+        err!("plot: {}", path.display());
+    }
+    if a.json {
+        let result = hybrid::Experiment {
+            world: loaded.world.name.clone(),
+            seeds: plan.seeds,
+            first_seed: plan.first_seed,
+            max_time_s: plan.max_time_s,
+            odometry_error,
+            overrides: experiment::overrides_json(&plan.overrides),
+            runs: hybrid::rows(&trials),
+            summary,
         };
         out!("{}", serde_json::to_string(&result).unwrap_or_default());
     }

@@ -29,9 +29,11 @@ fn worlds_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../worlds")
 }
 
+/// The worlds of `worlds/` and of `worlds/untuned/` (those the hybrid plan was not tuned on).
 fn world_paths() -> Vec<PathBuf> {
-    let mut v: Vec<PathBuf> = std::fs::read_dir(worlds_dir())
-        .expect("worlds/ exists")
+    let mut v: Vec<PathBuf> = [worlds_dir(), worlds_dir().join("untuned")]
+        .iter()
+        .flat_map(|d| std::fs::read_dir(d).unwrap_or_else(|e| panic!("{}: {e}", d.display())))
         .map(|e| e.unwrap().path())
         .filter(|p| p.extension().is_some_and(|e| e == "yaml"))
         .collect();

@@ -1,0 +1,67 @@
+//! `sparta experiment hybrid` through the binary: the JSON summary and per-run rows, fig. 6.1,
+//! and bad input.
+
+mod support;
+use support::{TempDir, sparta_in_repo as sparta};
+
+#[test]
+fn one_seed_on_the_l_corridor_docks_via_l1_and_draws_fig_6_1() {
+    let dir = TempDir::new("experiment_hybrid");
+    let plot = dir.0.join("plots");
+    let (code, out, err) = sparta(&[
+        "experiment",
+        "hybrid",
+        "--world",
+        "worlds/l_corridor.yaml",
+        "--seeds",
+        "1",
+        "--first-seed",
+        "1",
+        "--odometry-error",
+        "0.15",
+        "--plot",
+        plot.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).expect("one JSON object");
+    assert_eq!(v["world"], "l_corridor");
+    assert_eq!(v["odometry_error"], 0.15);
+    let s = &v["summary"];
+    assert_eq!(
+        (s["runs"].as_u64(), s["successes"].as_u64(), s["contacts"].as_u64()),
+        (Some(1), Some(1), Some(0))
+    );
+    let run = &v["runs"][0];
+    assert_eq!(run["seed"], 1);
+    assert!(run["calibrations"].as_u64().unwrap() >= 4, "L1, then L2 near its axis and at the dock: {run}");
+    assert!(run["final_position_error_m"].as_f64().unwrap() < 0.05, "{run}");
+    assert!(run["final_heading_error_deg"].as_f64().unwrap().abs() < 1.0, "{run}");
+    // The table and the planned legs for people, on stderr.
+    assert!(err.contains("med err cm") && err.lines().any(|l| l.starts_with("l_corridor ")), "{err}");
+    assert!(err.contains("  1  L1") && err.contains("  2  L2"), "the legs go via L1: {err}");
+    let png = std::fs::read(plot.join("hybrid_plan.png")).expect("fig. 6.1 drawn");
+    assert!(png.len() > 1000 && png.starts_with(b"\x89PNG"));
+}
+
+#[test]
+fn bad_flags_and_a_world_without_a_mission_are_bad_input() {
+    let cases: [(&[&str], &str); 5] = [
+        (&["--world", "worlds/workspace_1.yaml", "--seeds", "0"], "--seeds must be at least 1"),
+        (
+            &["--world", "worlds/workspace_1.yaml", "--seeds", "1", "--odometry-error", "1.5"],
+            "--odometry-error",
+        ),
+        (&["--world", "worlds/workspace_1.yaml", "--seeds", "1", "--set", "no_such_key=1"], "no_such_key"),
+        (&["--world", "worlds/no_such_world.yaml", "--seeds", "1"], "no_such_world.yaml"),
+        (&["--world", "worlds/floor_plans/office.yaml", "--seeds", "1"], "no `mission`"),
+    ];
+    for (args, says) in cases {
+        let mut all = vec!["experiment", "hybrid"];
+        all.extend_from_slice(args);
+        let (code, out, err) = sparta(&all);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(out.is_empty(), "{args:?}: nothing on stdout");
+        assert!(err.contains(says), "{args:?} should say {says:?}: {err}");
+    }
+}
