@@ -255,13 +255,25 @@ fn run_trial(
     let mut overrides = strategy.overrides();
     overrides.extend(plan.overrides.iter().cloned());
     let opts = RunOptions { overrides, ..RunOptions::new(seed, plan.max_time_s) };
+    let (report, trace) = run_traced(program, world, profile, &opts, traced)?;
+    Ok(Trial { strategy, seed, report, trace, label: None })
+}
+
+/// One simulator run of `program`, with every cycle's [`Sample`] when `traced`.
+pub(crate) fn run_traced(
+    program: &Arc<Program>,
+    world: &World,
+    profile: &Profile,
+    opts: &RunOptions,
+    traced: bool,
+) -> Result<(RunReport, Vec<Sample>), String> {
     let mut trace = Vec::new();
-    let report = sim_run::run(program.clone(), world.clone(), profile.clone(), &opts, |m, sim| {
+    let report = sim_run::run(program.clone(), world.clone(), profile.clone(), opts, |m, sim| {
         if traced {
             trace.push(Sample::of(m, sim));
         }
     })?;
-    Ok(Trial { strategy, seed, report, trace, label: None })
+    Ok((report, trace))
 }
 
 /// A run that did not succeed.

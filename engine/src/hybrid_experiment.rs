@@ -19,9 +19,9 @@ use sparta_behaviors::hybrid::zone::{
 use sparta_drivers::sim::odometry::OdometryErrors;
 use sparta_drivers::{Profile, World};
 
-use crate::experiment::{Failure, Sample, aligned, fixed, median};
+use crate::experiment::{Failure, Sample, aligned, fixed, median, run_traced};
 use crate::plot::{err, map_chart, xy};
-use crate::sim_run::{self, RunOptions, RunReport};
+use crate::sim_run::{RunOptions, RunReport};
 use crate::tree::Program;
 
 /// Which runs to make.
@@ -74,14 +74,10 @@ pub fn run_trials(
             let traced = plan.trace_first_seed && seed == plan.first_seed;
             let opts =
                 RunOptions { overrides: plan.overrides.clone(), ..RunOptions::new(seed, plan.max_time_s) };
-            let mut trace = Vec::new();
-            let report = sim_run::run(program.clone(), world.clone(), profile.clone(), &opts, |m, sim| {
-                if traced {
-                    trace.push(Sample::of(m, sim));
-                }
-            });
+            let run = run_traced(program, &world, profile, &opts, traced);
             done();
-            Ok(Trial { seed, report: report?, trace })
+            let (report, trace) = run?;
+            Ok(Trial { seed, report, trace })
         })
         .collect()
 }

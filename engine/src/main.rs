@@ -1269,17 +1269,51 @@ fn world_check(path: &std::path::Path, json: bool) -> ExitCode {
     ExitCode::SUCCESS
 }
 
-/// The plan of `sparta experiment ans`, or why its flags are bad input.
-fn ans_plan(a: &AnsArgs) -> Result<experiment::Plan, String> {
-    if a.seeds == 0 {
+/// Why an experiment's `--seeds`, `--first-seed` and `--max-time` are bad input, if they are.
+fn check_runs(seeds: u64, first_seed: u64, max_time: f64) -> Result<(), String> {
+    if seeds == 0 {
         return Err("--seeds must be at least 1".into());
     }
-    if a.first_seed.checked_add(a.seeds).is_none() {
+    if first_seed.checked_add(seeds).is_none() {
         return Err("--first-seed + --seeds overflows the seed range".into());
     }
-    if !(a.max_time.is_finite() && a.max_time > 0.0) {
+    if !(max_time.is_finite() && max_time > 0.0) {
         return Err("--max-time must be a positive number of seconds".into());
     }
+    Ok(())
+}
+
+/// The tree and world of an experiment, once `check` has vetted the tree's `--set` overrides
+/// (replacing them by the values the runs will apply), and its `--plot` directory made; the
+/// exit code when any of that is bad input (with the message on stderr).
+fn experiment_inputs(
+    tree: &std::path::Path,
+    world: &std::path::Path,
+    plot: Option<&std::path::Path>,
+    overrides: &mut Vec<(String, sparta_behaviors::Value)>,
+    check: impl Fn(
+        &Arc<tree::Program>,
+        &[(String, sparta_behaviors::Value)],
+    ) -> Result<Vec<(String, sparta_behaviors::Value)>, String>,
+) -> Result<(Arc<tree::Program>, world_file::LoadedWorld), ExitCode> {
+    let program = Arc::new(load(tree)?);
+    *overrides = check(&program, overrides).map_err(|e| {
+        err!("{}: {e}", tree.display());
+        ExitCode::from(BAD_INPUT)
+    })?;
+    let loaded = load_world(world)?;
+    if let Some(dir) = plot
+        && let Err(e) = std::fs::create_dir_all(dir)
+    {
+        err!("error: --plot {}: cannot create the directory: {e}", dir.display());
+        return Err(ExitCode::from(BAD_INPUT));
+    }
+    Ok((program, loaded))
+}
+
+/// The plan of `sparta experiment ans`, or why its flags are bad input.
+fn ans_plan(a: &AnsArgs) -> Result<experiment::Plan, String> {
+    check_runs(a.seeds, a.first_seed, a.max_time)?;
     let overrides = a.set.iter().map(|s| experiment::parse_override(s)).collect::<Result<_, _>>()?;
     let mut strategies = Vec::new();
     for name in &a.strategy {
@@ -1324,27 +1358,16 @@ fn experiment_ans(a: &AnsArgs) -> ExitCode {
             return ExitCode::from(BAD_INPUT);
         }
     };
-    let program = match load(&a.tree) {
-        Ok(p) => Arc::new(p),
+    let (program, loaded) = match experiment_inputs(
+        &a.tree,
+        &a.world,
+        a.plot.as_deref(),
+        &mut plan.overrides,
+        experiment::check_tree,
+    ) {
+        Ok(inputs) => inputs,
         Err(code) => return code,
     };
-    match experiment::check_tree(&program, &plan.overrides) {
-        Ok(applied) => plan.overrides = applied,
-        Err(e) => {
-            err!("{}: {e}", a.tree.display());
-            return ExitCode::from(BAD_INPUT);
-        }
-    }
-    let loaded = match load_world(&a.world) {
-        Ok(w) => w,
-        Err(code) => return code,
-    };
-    if let Some(dir) = &a.plot
-        && let Err(e) = std::fs::create_dir_all(dir)
-    {
-        err!("error: --plot {}: cannot create the directory: {e}", dir.display());
-        return ExitCode::from(BAD_INPUT);
-    }
     let wall = Instant::now();
     let bar = progress(plan.seeds * plan.strategies.len() as u64, "experiment ans");
     let trials = experiment::run_trials(&program, &loaded.world, &loaded.profile, &plan, || bar.inc(1));
@@ -1396,15 +1419,7 @@ fn experiment_ans(a: &AnsArgs) -> ExitCode {
 
 /// The plan of `sparta experiment hybrid`, or why its flags are bad input.
 fn hybrid_plan(a: &HybridArgs) -> Result<sparta_engine::hybrid_experiment::Plan, String> {
-    if a.seeds == 0 {
-        return Err("--seeds must be at least 1".into());
-    }
-    if a.first_seed.checked_add(a.seeds).is_none() {
-        return Err("--first-seed + --seeds overflows the seed range".into());
-    }
-    if !(a.max_time.is_finite() && a.max_time > 0.0) {
-        return Err("--max-time must be a positive number of seconds".into());
-    }
+    check_runs(a.seeds, a.first_seed, a.max_time)?;
     if let Some(e) = a.odometry_error
         && !(e.is_finite() && (0.0..1.0).contains(&e))
     {
@@ -1430,29 +1445,18 @@ fn experiment_hybrid(a: &HybridArgs) -> ExitCode {
             return ExitCode::from(BAD_INPUT);
         }
     };
-    let program = match load(&a.tree) {
-        Ok(p) => Arc::new(p),
-        Err(code) => return code,
-    };
-    match experiment::check_overrides(&program, &plan.overrides) {
-        Ok(applied) => plan.overrides = applied,
-        Err(e) => {
-            err!("{}: {e}", a.tree.display());
-            return ExitCode::from(BAD_INPUT);
-        }
-    }
-    let loaded = match load_world(&a.world) {
-        Ok(w) => w,
+    let (program, loaded) = match experiment_inputs(
+        &a.tree,
+        &a.world,
+        a.plot.as_deref(),
+        &mut plan.overrides,
+        experiment::check_overrides,
+    ) {
+        Ok(inputs) => inputs,
         Err(code) => return code,
     };
     if loaded.world.mission.is_none() {
         err!("error: {}: the world has no `mission`, so there is nothing to dock at", a.world.display());
-        return ExitCode::from(BAD_INPUT);
-    }
-    if let Some(dir) = &a.plot
-        && let Err(e) = std::fs::create_dir_all(dir)
-    {
-        err!("error: --plot {}: cannot create the directory: {e}", dir.display());
         return ExitCode::from(BAD_INPUT);
     }
     let wall = Instant::now();
