@@ -14,7 +14,7 @@ main: hybrid
 blackboard:
   vision_within_m: 1.2       # rule 3: this close to the docking pose (by the estimate), use vision
   calibrations: 0
-  on_axis_deg: 4.0           # near the landmark's axis: the aspect within this (4° at 2 m is 14 cm; the servo closes the rest)
+  on_axis_deg: 4.0           # near the landmark's axis: the aspect within this (4° at 1.4 m is 10 cm; the servo closes the rest)
   facing_deg: 0.2            # squared up: the calibrated heading within this of the docking pose's
   cycle_budget_s: 0.6        # a cycle that grabs a frame (0.2 s) and senses all round (0.26 s) is not an overrun
 trees:
@@ -42,8 +42,7 @@ trees:
             retry: 5
             do:
               sequence:
-                - action: align_on_axis
-                  with: { min_axis_m: 2.0 }
+                - action: align_on_axis      # to the axis 1.4 m out (at least): room for the servo
                 - action: calibrate
                 - check: "math::abs(landmark_aspect_deg) <= on_axis_deg"
           - name: dock
