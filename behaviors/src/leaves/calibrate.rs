@@ -14,7 +14,7 @@ use crate::status::Status;
 use crate::vision::{LocateOptions, locate};
 
 /// The turntable is where it was sent within this, radians.
-const PAN_SETTLED: f64 = 0.5 * std::f64::consts::PI / 180.0;
+pub(crate) const PAN_SETTLED: f64 = 0.5 * std::f64::consts::PI / 180.0;
 /// Ticks to wait for the turntable before giving up on a pan angle.
 const PAN_PATIENCE: u32 = 40;
 
@@ -269,9 +269,7 @@ impl Leaf for Calibrate {
 
     fn halt(&mut self, robot: Option<&mut dyn sparta_drivers::Robot>) {
         self.state = None;
-        if let Some(r) = robot {
-            let _ = r.drive().stop();
-        }
+        super::motion::stop(robot);
     }
 }
 

@@ -2,9 +2,11 @@
 //! `align_on_axis`, the docking manoeuvre onto the landmark's axis (§5.9), and `servo`, the
 //! visual servo (eq. 5.33) that closes to the docking distance on the tracked disk.
 
+use sparta_drivers::Robot;
 use sparta_drivers::geometry::wrap_angle;
-use sparta_drivers::{DriverError, Robot};
 
+use super::calibrate::PAN_SETTLED;
+use super::motion::{HEADING_GAIN, fail, stop};
 use crate::blackboard::{Key, Value, ValueType};
 use crate::hybrid::calibrate::LandmarkPose;
 use crate::hybrid::manoeuvre::{Step, onto_axis};
@@ -14,14 +16,10 @@ use crate::status::Status;
 use crate::vision::track::{Circle, TrackOptions, bearing_of_circle, track_circle};
 use crate::vision::{LocateOptions, locate};
 
-/// Turn-rate gain while turning on the spot or holding a heading (1/s).
-const HEADING_GAIN: f64 = 2.0;
 /// A turn is done within this, radians (0.1°).
 const TURN_TOLERANCE: f64 = 0.1 * std::f64::consts::PI / 180.0;
 /// Below this distance still to go a move creeps (m/s), so that it ends.
 const CREEP_MPS: f64 = 0.02;
-/// The camera faces forwards within this, radians (0.5°).
-const PAN_SETTLED: f64 = 0.5 * std::f64::consts::PI / 180.0;
 /// Frames in a row the servo may lose the disk before it gives up.
 const LOST_FRAMES: u32 = 3;
 
@@ -278,9 +276,7 @@ impl Leaf for AlignOnAxis {
 
     fn halt(&mut self, robot: Option<&mut dyn Robot>) {
         self.plan = None;
-        if let Some(r) = robot {
-            let _ = r.drive().stop();
-        }
+        stop(robot);
     }
 }
 
@@ -432,13 +428,6 @@ impl Leaf for Servo {
 
     fn halt(&mut self, robot: Option<&mut dyn Robot>) {
         self.reset();
-        if let Some(r) = robot {
-            let _ = r.drive().stop();
-        }
+        stop(robot);
     }
-}
-
-fn fail(ctx: &mut TickCtx<'_>, e: DriverError) -> Status {
-    ctx.say(e.to_string());
-    Status::Failure
 }

@@ -12,7 +12,7 @@ use crate::status::Status;
 const NO_KEYS: &[KeySpec] = &[];
 
 /// Heading-hold and turn gains (1/s): the commanded turn rate per radian of heading error.
-const HEADING_GAIN: f64 = 2.0;
+pub(crate) const HEADING_GAIN: f64 = 2.0;
 /// A turn is done within this many radians of its target.
 const TURN_TOLERANCE: f64 = 0.25 * std::f64::consts::PI / 180.0;
 
@@ -130,12 +130,14 @@ pub fn specs() -> Vec<LeafSpec> {
     ]
 }
 
-fn fail(ctx: &mut TickCtx<'_>, e: DriverError) -> Status {
+/// Fail the leaf, saying what the driver said.
+pub(crate) fn fail(ctx: &mut TickCtx<'_>, e: DriverError) -> Status {
     ctx.say(e.to_string());
     Status::Failure
 }
 
-fn stop(robot: Option<&mut dyn Robot>) {
+/// Stop the drive base, if there is one (a leaf's `halt`).
+pub(crate) fn stop(robot: Option<&mut dyn Robot>) {
     if let Some(r) = robot {
         let _ = r.drive().stop();
     }
