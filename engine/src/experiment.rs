@@ -287,6 +287,22 @@ pub struct Failure {
     pub contact: Option<crate::sim_run::ContactReport>,
 }
 
+impl Failure {
+    /// The runs among `reports` that did not succeed.
+    pub fn of_runs<'a>(reports: impl IntoIterator<Item = &'a RunReport>) -> Vec<Failure> {
+        reports
+            .into_iter()
+            .filter(|r| r.outcome != "success")
+            .map(|r| Failure {
+                seed: r.seed,
+                outcome: r.outcome,
+                reason: r.reason.clone(),
+                contact: r.first_contact.clone(),
+            })
+            .collect()
+    }
+}
+
 /// One strategy over all its runs. Medians are `None` only when no run has the value.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct Summary {
@@ -390,16 +406,7 @@ fn summarize_runs(name: &'static str, runs: &[&RunReport], top_speed_mps: f64) -
         median_final_position_error_m: median(runs.iter().filter_map(|r| r.final_position_error_m).collect()),
         median_max_pose_error_m: each(|r| r.max_pose_error_m),
         max_pose_error_m: runs.iter().map(|r| r.max_pose_error_m).max_by(f64::total_cmp),
-        failures: runs
-            .iter()
-            .filter(|r| r.outcome != "success")
-            .map(|r| Failure {
-                seed: r.seed,
-                outcome: r.outcome,
-                reason: r.reason.clone(),
-                contact: r.first_contact.clone(),
-            })
-            .collect(),
+        failures: Failure::of_runs(runs.iter().copied()),
     }
 }
 

@@ -16,6 +16,7 @@ use sparta_behaviors::hybrid::calibrate::LandmarkPose;
 use sparta_behaviors::hybrid::zone::{
     CalibrationRegion, K_95, SigmaEllipse, TargetZone, leg_covariance, target_zone,
 };
+use sparta_behaviors::nav::PriorMap;
 use sparta_drivers::sim::odometry::OdometryErrors;
 use sparta_drivers::{Profile, World};
 
@@ -59,7 +60,8 @@ pub fn world_for(world: &World, plan: &Plan) -> World {
     world
 }
 
-/// Run every seed of `plan` in parallel, calling `done` after each; trials by ascending seed.
+/// Run every seed of `plan` in `world` — as the runs simulate it, [`world_for`] — in parallel,
+/// calling `done` after each; trials by ascending seed.
 pub fn run_trials(
     program: &Arc<Program>,
     world: &World,
@@ -67,14 +69,13 @@ pub fn run_trials(
     plan: &Plan,
     done: impl Fn() + Sync,
 ) -> Result<Vec<Trial>, String> {
-    let world = world_for(world, plan);
     (plan.first_seed..plan.first_seed + plan.seeds)
         .into_par_iter()
         .map(|seed| {
             let traced = plan.trace_first_seed && seed == plan.first_seed;
             let opts =
                 RunOptions { overrides: plan.overrides.clone(), ..RunOptions::new(seed, plan.max_time_s) };
-            let run = run_traced(program, &world, profile, &opts, traced);
+            let run = run_traced(program, world, profile, &opts, traced);
             done();
             let (report, trace) = run?;
             Ok(Trial { seed, report, trace })
@@ -145,16 +146,7 @@ pub fn summarize(trials: &[Trial]) -> Summary {
         max_final_position_error_m: worst(values(position)),
         median_final_heading_error_deg: median(values(heading)),
         max_final_heading_error_deg: worst(values(heading)),
-        failures: reports
-            .iter()
-            .filter(|r| r.outcome != "success")
-            .map(|r| Failure {
-                seed: r.seed,
-                outcome: r.outcome,
-                reason: r.reason.clone(),
-                contact: r.first_contact.clone(),
-            })
-            .collect(),
+        failures: Failure::of_runs(reports.iter().copied()),
     }
 }
 
@@ -227,15 +219,14 @@ const ELLIPSE_EVERY_M: f64 = 1.0;
 /// dead reckoning (`leg_covariance`) along each, and the target zone round its end for the
 /// profile's calibration region. Empty without a mission.
 pub fn planned_legs(world: &World, profile: &Profile) -> Vec<PlannedLeg> {
-    let Some(mission) = &world.mission else { return Vec::new() };
     let e = world.robot.odometry_error.unwrap_or(profile.odometry.error_fraction);
     let errors = OdometryErrors::calibrated(e, profile.odometry.random_share);
     let region = CalibrationRegion::of_profile(profile);
     let mut from = Point2::from(world.robot.start.translation.vector);
     let mut legs = Vec::new();
-    for id in mission.via.iter().chain(std::iter::once(&mission.goal_landmark)) {
-        let Some(landmark) = world.landmark(id) else { continue };
-        let to = Point2::from(landmark.docking_pose(mission.dock_distance).translation.vector);
+    for leg in PriorMap::from_world(world).legs {
+        let Some(landmark) = world.landmark(&leg.landmark) else { continue };
+        let to = Point2::from(leg.pose.translation.vector);
         let length = (to - from).norm();
         let steps = (length / ELLIPSE_EVERY_M).floor() as usize;
         let ellipse_at = |p: Point2<f64>| {
@@ -251,7 +242,7 @@ pub fn planned_legs(world: &World, profile: &Profile) -> Vec<PlannedLeg> {
         }
         let cov = leg_covariance(&errors, from, to, Matrix2::zeros(), 0.0);
         let zone = target_zone(&cov, K_95, &region, &LandmarkPose::from(landmark), to);
-        legs.push(PlannedLeg { landmark: id.clone(), from, to, ellipses, zone });
+        legs.push(PlannedLeg { landmark: leg.landmark, from, to, ellipses, zone });
         from = to;
     }
     legs

@@ -1461,7 +1461,8 @@ fn experiment_hybrid(a: &HybridArgs) -> ExitCode {
     }
     let wall = Instant::now();
     let bar = progress(plan.seeds, "experiment hybrid");
-    let trials = hybrid::run_trials(&program, &loaded.world, &loaded.profile, &plan, || bar.inc(1));
+    let world = hybrid::world_for(&loaded.world, &plan);
+    let trials = hybrid::run_trials(&program, &world, &loaded.profile, &plan, || bar.inc(1));
     bar.finish_and_clear();
     let trials = match trials {
         Ok(t) => t,
@@ -1470,7 +1471,6 @@ fn experiment_hybrid(a: &HybridArgs) -> ExitCode {
             return ExitCode::from(BAD_INPUT);
         }
     };
-    let world = hybrid::world_for(&loaded.world, &plan);
     let odometry_error = world.robot.odometry_error.unwrap_or(loaded.profile.odometry.error_fraction);
     let summary = hybrid::summarize(&trials);
     let set: String = plan.overrides.iter().map(|(k, v)| format!(", {k} = {v}")).collect();

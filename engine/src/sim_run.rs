@@ -133,7 +133,7 @@ pub fn publish(mission: &mut Mission, robot: &mut dyn sparta_drivers::Robot, now
     if let Some(k) = layout.key("cycle_s") {
         mission.blackboard_mut().set(k, Value::Float(cycle_s));
     }
-    let goal = mission.shared().prior.as_ref().and_then(|p| p.goal);
+    let goal = mission.shared().prior.as_ref().and_then(|p| p.goal());
     let leg = mission.shared().current_leg().map(|l| l.pose);
     let estimate = robot.drive().odometry().ok().map(|o| mission.shared().pose(&o.pose));
     for (pose_key, distance_key, pose) in

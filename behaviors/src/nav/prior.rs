@@ -17,9 +17,6 @@ pub struct PriorMap {
     pub max: P2,
     /// Known static obstacles.
     pub obstacles: Vec<Shape>,
-    /// The mission's docking pose (on the goal landmark's axis at the docking distance, facing
-    /// it), when the world has a mission.
-    pub goal: Option<Isometry2<f64>>,
     /// The landmarks, where they are and which way they face (what self-calibration needs).
     pub landmarks: Vec<sparta_drivers::world::Landmark>,
     /// The mission's goal landmark and docking distance, when the world has a mission.
@@ -38,12 +35,9 @@ pub struct Leg {
 }
 
 impl PriorMap {
-    /// The prior map of `world`: its bounds, its known obstacles and its mission's docking pose.
+    /// The prior map of `world`: its bounds, its known obstacles, its landmarks and its mission's
+    /// legs.
     pub fn from_world(world: &World) -> Self {
-        let goal = world
-            .mission
-            .as_ref()
-            .and_then(|m| world.landmark(&m.goal_landmark).map(|l| l.docking_pose(m.dock_distance)));
         let legs = world
             .mission
             .iter()
@@ -57,11 +51,17 @@ impl PriorMap {
             min: world.min,
             max: world.max,
             obstacles: world.obstacles.clone(),
-            goal,
             landmarks: world.landmarks.clone(),
             mission: world.mission.clone(),
             legs,
         }
+    }
+
+    /// The mission's docking pose (on the goal landmark's axis at the docking distance, facing
+    /// it): the last leg's, when the world has a mission.
+    pub fn goal(&self) -> Option<Isometry2<f64>> {
+        let (last, mission) = (self.legs.last()?, self.mission.as_ref()?);
+        (last.landmark == mission.goal_landmark).then_some(last.pose)
     }
 
     /// The landmark called `id`.
@@ -132,7 +132,6 @@ mod tests {
             min: P2::new(0.0, 0.0),
             max: P2::new(2.0, 1.0),
             obstacles: vec![Shape::Circle(Circle { center: P2::new(1.0, 0.5), radius: 0.2 })],
-            goal: None,
             landmarks: vec![],
             mission: None,
             legs: vec![],
