@@ -70,6 +70,9 @@ struct NavView {
     /// Per cell, the scan from which the fused map has held it occupied.
     since: Vec<u64>,
     grid: Grid,
+    /// The prior, with what the fused map has held occupied for [`SETTLED_SCANS`] or more (a
+    /// crate nobody mapped) at 1: what the robot knows of where it cannot see.
+    known: Grid,
 }
 
 /// Cells within this of 0.5 carry no evidence worth the name: never seen, or faded.
@@ -167,7 +170,13 @@ impl Shared {
                     }
                 }
             }
-            self.nav = Some(NavView { scans_fused: stamp, prior, since, grid });
+            let mut known = prior.clone();
+            for (k, &t) in known.cells.iter_mut().zip(&since) {
+                if t != NOT_OCCUPIED && stamp.saturating_sub(t) >= SETTLED_SCANS {
+                    *k = 1.0;
+                }
+            }
+            self.nav = Some(NavView { scans_fused: stamp, prior, since, grid, known });
         }
         self.nav.as_ref().map(|v| &v.grid)
     }
@@ -196,6 +205,13 @@ impl Shared {
     pub fn nav_and_prior(&mut self) -> Option<(&Grid, &Grid)> {
         self.nav_map()?;
         self.nav.as_ref().map(|v| (&v.grid, &v.prior))
+    }
+
+    /// [`Shared::nav_map`], the prior map, and the prior with the settled obstacles the robot
+    /// found (held occupied for a while: not a person passing) burnt in.
+    pub fn nav_prior_known(&mut self) -> Option<(&Grid, &Grid, &Grid)> {
+        self.nav_map()?;
+        self.nav.as_ref().map(|v| (&v.grid, &v.prior, &v.known))
     }
 }
 

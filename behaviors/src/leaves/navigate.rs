@@ -3,6 +3,12 @@
 //! prior map, inflated by the robot's radius) and follows the path by pure pursuit at the speed
 //! the tree gives it; at the goal it turns to the goal heading.
 //!
+//! **What it plans on.** Within `horizon_m` of the robot, everything the sensors show; beyond
+//! it, the prior map and what the fused map has held occupied for 12 scans or more — a crate
+//! nobody mapped, not a person's trail — so that, having turned back from an aisle a crate
+//! closes, the robot does not turn back into it once the crate is out of sight. When that leaves
+//! no way, it plans beyond the horizon on the prior map alone.
+//!
 //! **People and other things that move.** Echoes nothing settled explains are tracked; where
 //! tracked walkers will be over the next 2 s is kept a wider berth (within the sensing horizon),
 //! and their lane is made costly, so the path crosses it rather than follows it, and one met
@@ -72,12 +78,9 @@ const YIELD_REACH_M: f64 = 2.0;
 const KEEP_COURSE: f64 = 1.25;
 /// ... farther than this from the goal (closer, the plan is the final approach).
 const KEEP_COURSE_BEYOND_M: f64 = 1.5;
-/// Distance kept beyond the robot's radius from a walker's tracked point (the middle of its
-/// echoes, on the near side of the person) by [`Guard`], metres.
-const WALKER_KEEP_M: f64 = 0.15;
 /// [`Guard`] may pick up to this speed to get out of a walker's way even when the tree's speed
 /// is lower (its rollouts keep the static clearance), m/s.
-const GUARD_MIN_TOP_MPS: f64 = 0.5;
+pub(crate) const GUARD_MIN_TOP_MPS: f64 = 0.5;
 /// The planned path may be this much longer than the straight line before the goal counts as
 /// cut off (with [`DETOUR_SLACK_M`]): a path around the whole obstacle the goal is behind.
 const DETOUR_FACTOR: f64 = 1.5;
@@ -162,7 +165,8 @@ pub fn specs() -> Vec<LeafSpec> {
                     ValueType::Float,
                     "m",
                     Some(Literal::Float(2.0)),
-                    "sensed obstacles count within this of the robot; 0: the sonar range",
+                    "all that is sensed counts within this of the robot, beyond it only what has \
+                     stood a while (known or found); 0: the sonar range",
                 ),
                 param(
                     "zone_sigmas",
@@ -356,15 +360,12 @@ impl Leaf for Navigate {
             return command(self, ctx, 0.0, omega);
         }
 
-        let Some((map, prior)) = ctx.shared.nav_and_prior() else {
+        let Some(map) = ctx.shared.nav_map() else {
             ctx.say("no navigation map: run `sense` and `fuse` first");
             return self.finish(ctx, Status::Failure);
         };
         let horizon = if p.horizon > 0.0 { p.horizon } else { profile.sonar.max_range_m };
         let factor = (p.plan_resolution / map.resolution).round().max(1.0) as usize;
-        let coarse: Grid = within_horizon(map, prior, here, horizon).coarsened_max(factor);
-        let mut cost = CostMap::new(&coarse, None, profile.drive.robot_radius_m + p.clearance);
-        let what_stands = cost.clone();
         // Something that moved in may come V_obs closer while the robot reacts.
         let extra = profile.v_obs_mps * MOVER_REACTION_S;
         let mover_close = ctx.shared.movers().any(|m| (m - here).norm() < MOVER_CLOSE_M);
@@ -373,29 +374,40 @@ impl Leaf for Navigate {
         // Within the horizon only, as for what is sensed: farther off, an echo arc is too wide to
         // say where across the way something walks, and it will be sensed again nearer.
         let near = |m: &P2| (m - here).norm() <= horizon;
-        // The echoes themselves are in the navigation map already, on the beam's axis; their
-        // arcs are not kept away from as a whole — at 2 m an arc is 0.9 m wide and one heard
-        // across a corridor closes it. Where across its beam a walker is, the guard allows for.
-        for m in self.tracker.predicted(ctx.now, PREDICT_S, PREDICT_STEP_S).into_iter().filter(near) {
-            cost.keep_away(m, extra);
-        }
+        let predicted: Vec<P2> =
+            self.tracker.predicted(ctx.now, PREDICT_S, PREDICT_STEP_S).into_iter().filter(near).collect();
         let walkers = self.tracker.walkers(ctx.now);
+        let inflation = profile.drive.robot_radius_m + p.clearance;
+        // The plan: beyond the horizon on what is known there — the prior and the obstacles found
+        // and still held (so that the robot does not turn back for a crate it drove round once
+        // out of sight of it) — or, when that leaves no way, on the prior alone.
+        let mut planned = None;
+        for remember in [true, false] {
+            let Some((map, prior, known)) = ctx.shared.nav_prior_known() else { break };
+            let beyond = if remember { known } else { prior };
+            let coarse: Grid = within_horizon(map, beyond, here, horizon).coarsened_max(factor);
+            let mut cost = CostMap::new(&coarse, None, inflation);
+            let what_stands = cost.clone();
+            // The echoes themselves are in the navigation map already, on the beam's axis; their
+            // arcs are not kept away from as a whole — at 2 m an arc is 0.9 m wide and one heard
+            // across a corridor closes it. Where across its beam a walker is, the guard allows for.
+            for &m in &predicted {
+                cost.keep_away(m, extra);
+            }
+            avoid_walkers(&mut cost, here, &walkers);
+            let path = plan(&cost, here, goal_at);
+            let found = path.is_some();
+            planned = Some((coarse, cost, what_stands, path));
+            if found || known.cells == prior.cells {
+                break;
+            }
+        }
+        let Some((coarse, cost, what_stands, path)) = planned else {
+            return self.finish(ctx, Status::Failure);
+        };
         // Every command from here on is checked against the walkers ([`Guard`]).
-        self.guard = Some((
-            Guard {
-                walkers: walkers.clone(),
-                standing: what_stands,
-                robot_radius: profile.drive.robot_radius_m,
-                keep: profile.drive.robot_radius_m + WALKER_KEEP_M,
-                decel: profile.drive.max_decel_mps2,
-                top_speed: p.speed.max(GUARD_MIN_TOP_MPS).min(profile.drive.top_speed_mps),
-                max_omega: profile.drive.max_omega_radps,
-                spread: profile.sonar.beam_half_angle.tan(),
-            },
-            pose,
-        ));
-        avoid_walkers(&mut cost, here, &walkers);
-        let path = plan(&cost, here, goal_at);
+        self.guard =
+            Some((Guard::new(walkers.clone(), what_stands, &profile, p.speed.max(GUARD_MIN_TOP_MPS)), pose));
         let path_length = path.as_deref().map_or(f64::INFINITY, length);
         ctx.bb.set(
             self.keys.path_length,
@@ -530,10 +542,11 @@ fn length(path: &[P2]) -> f64 {
 }
 
 /// The planning view of `map`: within `horizon` of `here` what the robot senses (and knows),
-/// beyond it only the prior map — a sensed obstacle far away may have moved on (a person's trail)
-/// and is sensed again before the robot gets there.
-fn within_horizon(map: &Grid, prior: &Grid, here: P2, horizon: f64) -> Grid {
-    let mut out = prior.clone();
+/// beyond it only `beyond` — the prior map, with or without what the robot found and the fused
+/// map still holds settled: a sensed obstacle far away may have moved on (a person's trail) and
+/// is sensed again before the robot gets there, but a crate it drove round is still there.
+fn within_horizon(map: &Grid, beyond: &Grid, here: P2, horizon: f64) -> Grid {
+    let mut out = beyond.clone();
     let (is, js) = map.window(here, horizon);
     for j in js {
         for i in is.clone() {

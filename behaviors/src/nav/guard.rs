@@ -32,9 +32,14 @@ pub const RANGE_M: f64 = 3.0;
 /// Candidate speeds (m/s, capped by [`Guard::top_speed`]) and turn rates (fractions of the most).
 const SPEEDS: [f64; 8] = [-0.3, -0.15, 0.0, 0.15, 0.3, 0.5, 0.7, 0.85];
 const TURNS: [f64; 5] = [-1.0, -0.5, 0.0, 0.5, 1.0];
-/// Static clearance kept beyond the robot's radius, metres (the cost map's distances are
-/// between cell centres).
+/// Distance kept beyond the robot's radius from a walker's tracked point (the middle of its
+/// echoes, on the near side of the person), metres.
+pub const WALKER_KEEP_M: f64 = 0.15;
+/// Static clearance kept beyond the robot's radius, metres (to the side of the nearest occupied
+/// cell: see [`Guard::clearance_at`]).
 const STATIC_MARGIN_M: f64 = 0.03;
+/// How much nearer than the floor a rollout may come to what stands (rounding), metres.
+const FLOOR_SLACK_M: f64 = 0.002;
 
 /// What the guard checks against.
 #[derive(Debug, Clone)]
@@ -70,6 +75,26 @@ struct Rollout {
 }
 
 impl Guard {
+    /// The guard of a robot of `profile` against `walkers`, over `standing`, picking speeds up
+    /// to `top_speed` (capped by the profile's).
+    pub fn new(
+        walkers: Vec<(P2, V2)>,
+        standing: CostMap,
+        profile: &sparta_drivers::Profile,
+        top_speed: f64,
+    ) -> Self {
+        Guard {
+            walkers,
+            standing,
+            robot_radius: profile.drive.robot_radius_m,
+            keep: profile.drive.robot_radius_m + WALKER_KEEP_M,
+            decel: profile.drive.max_decel_mps2,
+            top_speed: top_speed.min(profile.drive.top_speed_mps),
+            max_omega: profile.drive.max_omega_radps,
+            spread: profile.sonar.beam_half_angle.tan(),
+        }
+    }
+
     /// Whether any walker is within [`RANGE_M`] of `here`.
     pub fn active(&self, here: P2) -> bool {
         self.walkers.iter().any(|(at, _)| (at - here).norm() < RANGE_M)
@@ -77,16 +102,10 @@ impl Guard {
 
     /// The command to send instead of (`v`, `omega`) for a robot at `pose` (module doc).
     pub fn filter(&self, pose: &Isometry2<f64>, v: f64, omega: f64) -> (f64, f64) {
-        let here = P2::from(pose.translation.vector);
-        if !self.active(here) {
+        if self.safe(pose, v, omega) {
             return (v, omega);
         }
-        let now = self.walker_distance(here, 0.0, &self.spreads(here));
-        let needed = self.keep.min(now - 0.05);
-        let safe = |r: &Rollout| r.static_ok && r.walker_m >= needed;
-        if safe(&self.rollout(pose, v, omega)) {
-            return (v, omega);
-        }
+        let safe = self.safe_rollout(pose);
         let top = self.top_speed;
         let candidates = SPEEDS
             .iter()
@@ -109,6 +128,22 @@ impl Guard {
         nearest.or(farthest).map_or((0.0, 0.0), |(_, c)| c)
     }
 
+    /// Whether (`v`, `omega`) is safe for a robot at `pose` (module doc); every command is while
+    /// no walker is within [`RANGE_M`].
+    pub fn safe(&self, pose: &Isometry2<f64>, v: f64, omega: f64) -> bool {
+        !self.active(P2::from(pose.translation.vector))
+            || self.safe_rollout(pose)(&self.rollout(pose, v, omega))
+    }
+
+    /// What a safe rollout from `pose` is: clear of what stands, and keeping [`Guard::keep`]
+    /// from every walker — or, with one nearer than that already, no less than it has now.
+    fn safe_rollout(&self, pose: &Isometry2<f64>) -> impl Fn(&Rollout) -> bool {
+        let here = P2::from(pose.translation.vector);
+        let now = self.walker_distance(here, 0.0, &self.spreads(here));
+        let needed = self.keep.min(now - 0.05);
+        move |r: &Rollout| r.static_ok && r.walker_m >= needed
+    }
+
     /// How much nearer than tracked each walker may be, seen from `here` ([`Guard::spread`]).
     fn spreads(&self, here: P2) -> Vec<f64> {
         self.walkers.iter().map(|(at, _)| self.spread * (at - here).norm()).collect()
@@ -123,9 +158,24 @@ impl Guard {
             .fold(f64::INFINITY, f64::min)
     }
 
-    /// The clearance from what stands still at `p` (0 off the grid).
+    /// The clearance from what stands still at `p`: the cost map's distances (between cell
+    /// centres) interpolated bilinearly between the centres round `p`, less half a cell (from an
+    /// occupied cell's centre to its side). Continuous, so that a rollout creeping towards a wall
+    /// within one cell shows it; 0 off the grid.
     fn clearance_at(&self, p: P2) -> f64 {
-        self.standing.grid.index_of(p).map_or(0.0, |k| self.standing.clearance[k])
+        let g = &self.standing.grid;
+        let (fx, fy) = ((p.x - g.origin.x) / g.resolution - 0.5, (p.y - g.origin.y) / g.resolution - 0.5);
+        let (i0, j0) = (fx.floor(), fy.floor());
+        let inside =
+            |i: f64, j: f64| i >= 0.0 && j >= 0.0 && (i as usize) < g.width && (j as usize) < g.height;
+        if !(inside(i0, j0) && inside(i0 + 1.0, j0 + 1.0)) {
+            return g.index_of(p).map_or(0.0, |k| (self.standing.clearance[k] - 0.5 * g.resolution).max(0.0));
+        }
+        let at = |di: usize, dj: usize| self.standing.clearance[g.index(i0 as usize + di, j0 as usize + dj)];
+        let (tx, ty) = (fx - i0, fy - j0);
+        let d = (1.0 - ty) * ((1.0 - tx) * at(0, 0) + tx * at(1, 0))
+            + ty * ((1.0 - tx) * at(0, 1) + tx * at(1, 1));
+        (d - 0.5 * g.resolution).max(0.0)
     }
 
     /// Drive (`v`, `omega`) for [`REACT_S`], brake to a stand, hold to [`HORIZON_S`].
@@ -133,7 +183,9 @@ impl Guard {
         let (mut x, mut y, mut th) = (pose.translation.x, pose.translation.y, pose.rotation.angle());
         let spread = &self.spreads(P2::new(x, y));
         let start = self.clearance_at(P2::new(x, y));
-        let floor = start.min(self.robot_radius + STATIC_MARGIN_M) - 0.02;
+        // Never nearer than it stands when already within the margin (a command a cycle, each a
+        // little nearer, would walk it into the wall).
+        let floor = start.min(self.robot_radius + STATIC_MARGIN_M) - FLOOR_SLACK_M;
         let mut speed = v;
         let mut out = Rollout { walker_m: self.walker_distance(P2::new(x, y), 0.0, spread), static_ok: true };
         let steps = (HORIZON_S / STEP_S).round() as usize;
@@ -249,5 +301,23 @@ mod tests {
         let start = pose(0.55, 3.0, 180.0);
         let (v, omega) = gd.filter(&start, 0.0, 0.0);
         assert!(gd.rollout(&start, v, omega).static_ok, "({v}, {omega})");
+    }
+
+    #[test]
+    fn within_the_margin_a_rollout_may_not_creep_nearer_a_wall() {
+        let f = floor();
+        let gd = guard(&[], &f);
+        // Beside the west wall (its cells end at x = 0.1), 0.35 m from it: within radius +
+        // margin already. Along the wall, or away from it, is clear of what stands ...
+        let here = P2::new(0.45, 3.0);
+        assert!((gd.clearance_at(here) - 0.35).abs() < 1e-9, "{}", gd.clearance_at(here));
+        assert!(gd.rollout(&pose(0.45, 3.0, 90.0), 0.15, 0.0).static_ok);
+        assert!(gd.rollout(&pose(0.45, 3.0, 60.0), 0.15, 0.0).static_ok);
+        // ... but 10° towards it is not: 0.15 m/s for 0.5 s and braking comes 1.5 cm nearer,
+        // inside the same 10 cm cell (a cell's distance alone would let it creep in, cycle by
+        // cycle).
+        assert!(!gd.rollout(&pose(0.45, 3.0, 100.0), 0.15, 0.0).static_ok);
+        // Between cell centres the clearance is interpolated.
+        assert!((gd.clearance_at(P2::new(0.42, 3.0)) - 0.32).abs() < 1e-9);
     }
 }
