@@ -719,3 +719,68 @@ fn navigate_steps_out_of_the_way_of_a_walker_coming_straight_at_it() {
         );
     }
 }
+
+// ---------------------------------------------------------------------------------------------
+// give_way
+// ---------------------------------------------------------------------------------------------
+
+/// A person walking west along y = 2 at 0.4 m/s from x = 8 to x = 0.6, straight through a robot
+/// standing at (5, 2) facing north (calibrating, say), in an empty 10 × 5 m hall. Each cycle runs
+/// sense → fuse and, when `guarded`, give_way, as `find_landmark` in hybrid_mission.yaml does; the
+/// base is otherwise left standing. Returns the sim, give_way's statuses, and its notes.
+fn stand_in_a_walkers_way(guarded: bool) -> (Sim, Vec<Status>, Vec<String>) {
+    let mut world = room(10.0, 5.0, (5.0, 2.0, std::f64::consts::FRAC_PI_2), 0.0);
+    world.moving_obstacles.push(MovingObstacle {
+        shape: Shape::Circle(Circle { center: P2::new(8.0, 2.0), radius: 0.25 }),
+        waypoints: vec![P2::new(8.0, 2.0), P2::new(0.6, 2.0)],
+        speed: 0.4,
+    });
+    let mut bench = Bench::new();
+    let mut sense = bench.leaf("sense", vec![]);
+    let mut fuse = bench.leaf("fuse", vec![]);
+    let mut give_way = bench.leaf("give_way", vec![]);
+    let mut bb = bench.blackboard();
+    let mut shared = with_prior(&world);
+    let mut sim = Sim::new(world, Profile::sparta(), 5);
+    let (mut dt, mut resumed, mut statuses, mut notes) = (0.0, false, Vec::new(), Vec::new());
+    // 7.4 m at 0.4 m/s: the walker is at its west end after 18.5 s.
+    while sim.time() < 18.0 && sim.stats().collisions == 0 {
+        let now = sim.time();
+        for leaf in [&mut sense, &mut fuse] {
+            let (status, note) = tick_at(&mut **leaf, &mut bb, &mut shared, Some(&mut sim), dt, false, now);
+            assert_eq!(status, Success, "{note:?}");
+        }
+        if guarded {
+            let (status, note) =
+                tick_at(&mut *give_way, &mut bb, &mut shared, Some(&mut sim), dt, resumed, now);
+            assert_ne!(status, Failure, "{note:?}");
+            resumed = status == Status::Running;
+            statuses.push(status);
+            notes.extend(note);
+        }
+        dt = sim.end_cycle();
+    }
+    (sim, statuses, notes)
+}
+
+#[test]
+fn give_way_steps_out_of_a_walkers_lane_and_lets_the_work_go_on_once_it_has_passed() {
+    // Standing still, the robot is walked into.
+    let (sim, _, _) = stand_in_a_walkers_way(false);
+    assert!(sim.stats().collisions > 0, "the case needs a walker who walks into a standing robot");
+
+    let (sim, statuses, notes) = stand_in_a_walkers_way(true);
+    let stats = sim.stats();
+    assert_eq!(stats.collisions, 0, "walked into: first contact {:?}", stats.first_contact);
+    // Clear at first (the walker 3 m off), then out of the way, then clear again once it passed.
+    assert_eq!(statuses.first(), Some(&Success));
+    let first_running = statuses.iter().position(|s| *s == Status::Running).expect("it gave way");
+    assert!(statuses[first_running..].contains(&Success), "never let the work go on: {statuses:?}");
+    assert_eq!(statuses.last(), Some(&Success), "the walker is past: {statuses:?}");
+    assert!(notes.iter().any(|n| n.starts_with("giving way to someone walking by")), "{notes:?}");
+    // It stood still again once clear: give_way stopped what it commanded.
+    assert_eq!(sim.speed(), 0.0);
+    // Off the lane: the two radii (0.63 m) from y = 2, with the guard's keep of 0.15 m.
+    let y = sim.true_pose().translation.y;
+    assert!((y - 2.0).abs() >= 0.63, "still in the lane at y = {y:.2}");
+}

@@ -8,6 +8,7 @@ pub mod assess;
 pub mod calibrate;
 pub mod core;
 pub mod docking;
+pub mod give_way;
 pub mod legs;
 pub mod levels;
 pub mod localize;
@@ -61,6 +62,7 @@ pub fn register_core(registry: &mut Registry) {
         .chain(assess::specs())
         .chain(calibrate::specs())
         .chain(docking::specs())
+        .chain(give_way::specs())
         .chain(legs::specs())
         .chain(levels::specs())
         .chain(localize::specs())
