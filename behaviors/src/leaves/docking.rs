@@ -20,6 +20,8 @@ use crate::vision::{LocateOptions, locate};
 const TURN_TOLERANCE: f64 = 0.1 * std::f64::consts::PI / 180.0;
 /// Below this distance still to go a move creeps (m/s), so that it ends.
 const CREEP_MPS: f64 = 0.02;
+/// The deceleration `align_on_axis` slows into the end of a move at, m/s².
+const BRAKING_MPS2: f64 = 0.5;
 /// Frames in a row the servo may lose the disk before it gives up.
 const LOST_FRAMES: u32 = 3;
 
@@ -196,6 +198,7 @@ impl Leaf for AlignOnAxis {
         }
         let Some(landmark) = calibrated_landmark(ctx) else { return Status::Failure };
         let correction = ctx.shared.pose_correction;
+        let dt = ctx.dt.max(0.0);
         let Some(robot) = ctx.robot() else { return Status::Failure };
         let odo = match robot.drive().odometry() {
             Ok(o) => o,
@@ -242,7 +245,9 @@ impl Leaf for AlignOnAxis {
                     }
                     let max = rate.abs().to_radians();
                     let w = (HEADING_GAIN * err).clamp(-max, max);
-                    break Some((0.0, if w.abs() < 0.01 { 0.01 * err.signum() } else { w }));
+                    let w = if w.abs() < 0.01 { 0.01 * err.signum() } else { w };
+                    // A command holds for a whole cycle (≈ the last one): not past the heading.
+                    break Some((0.0, if dt > 0.0 { w.clamp(-err.abs() / dt, err.abs() / dt) } else { w }));
                 }
                 Goal::Distance { from, length, heading } => {
                     let start = *from.get_or_insert(odo.distance_m);
@@ -251,8 +256,11 @@ impl Leaf for AlignOnAxis {
                         plan.pop();
                         continue;
                     }
-                    // Slow down into the end (0.5 m/s² of braking), never below a creep.
-                    let v = speed.abs().min((2.0 * 0.5 * to_go).sqrt()).max(CREEP_MPS.min(speed.abs()));
+                    // Slow down into the end (at [`BRAKING_MPS2`]), never below a creep; a
+                    // command holds for a whole cycle (≈ the last one, dt), so v·dt + v²/2a ≤ d.
+                    let ad = BRAKING_MPS2 * dt;
+                    let v_stop = -ad + (ad * ad + 2.0 * BRAKING_MPS2 * to_go).sqrt();
+                    let v = speed.abs().min(v_stop).max(CREEP_MPS.min(speed.abs()));
                     break Some((v, HEADING_GAIN * heading_err(*heading)));
                 }
             }
