@@ -373,3 +373,34 @@ fn the_hybrid_mission_docks_on_vision_where_dead_reckoning_alone_gets_within_dec
         assert!(r.calibrations >= legs + 2, "{world_rel}: {} calibrations", r.calibrations);
     }
 }
+
+#[test]
+fn adaptive_nav_goes_round_the_crate_that_closes_the_storeroom_aisle_and_does_not_turn_back() {
+    // The untuned storeroom: a crate nobody mapped closes the short way along the north wall.
+    // Planning beyond 2 m on the prior map alone, the robot forgot the crate each time it turned
+    // away from it and turned back for it again — for all of 300 s. Remembering what stood, it
+    // goes the long way round at once.
+    let r = adaptive("worlds/untuned/storeroom.yaml", 0, vec![]);
+    assert_eq!((r.outcome, r.collisions), ("success", 0), "{:?}", r.reason);
+    assert!(r.sim_time_s < 60.0, "took {:.0} s", r.sim_time_s);
+}
+
+#[test]
+fn the_hybrid_mission_gives_way_to_the_walker_crossing_the_docking_axis() {
+    // In the L corridor the person walking the second leg turns round 0.4 m beside L2's docking
+    // axis, so lining up on it and servoing in can stand in their way (before `give_way`, seed
+    // 11 at odometry error 0.15 was walked into there). On seed 14 they come by while the robot
+    // works near the axis: it steps aside, the docking starts afresh, and it still docks.
+    let mut w = world("worlds/l_corridor.yaml");
+    w.world.robot.odometry_error = Some(0.15);
+    let mut notes = vec![];
+    let r =
+        run(tree("trees/hybrid_mission.yaml"), w.world, w.profile, &RunOptions::new(14, 300.0), |m, _| {
+            notes.extend(m.trace().notes.iter().map(|(_, n)| n.clone()))
+        })
+        .unwrap();
+    assert_eq!((r.outcome, r.collisions), ("success", 0), "{:?}", r.reason);
+    assert!(notes.iter().any(|n| n.starts_with("giving way to someone walking by")), "it never gave way");
+    let (e, h) = (r.final_position_error_m.unwrap(), r.final_heading_error_deg.unwrap());
+    assert!(e < 0.05 && h.abs() < 1.0, "{e:.3} m, {h:.2}° from the docking pose");
+}

@@ -34,32 +34,37 @@ trees:
       # Stage 3 of the last leg: get near the goal landmark's axis, calibrate again there, and
       # servo to dock, closing onto the axis on the way.
       - name: final_approach
-        sequence:
-          # Dead reckoning errs on the manoeuvre too (a sideways step of a few centimetres errs
-          # by as much): calibrate again, and repeat until the aspect says the robot is near the
-          # axis; the servo steers onto it from there, on the camera.
-          - name: onto_the_axis
-            retry: 5
-            do:
-              sequence:
-                - action: align_on_axis      # to the axis 1.4 m out (at least): room for the servo
-                - action: calibrate
-                - check: "math::abs(landmark_aspect_deg) <= on_axis_deg"
-          - name: dock
-            action: servo
-          # Fine heading at the dock, from the secondary disk's parallax: turn (on the spot, so
-          # the position stays) until the calibrated heading faces along the axis.
-          - name: square_up
+        reactive_sequence:     # the first three: see `find_landmark`
+          - action: sense
+          - action: fuse
+          - action: give_way
+          - name: dock_at_the_landmark
             sequence:
-              - action: calibrate
-              - retry: 5
+              # Dead reckoning errs on the manoeuvre too (a sideways step of a few centimetres errs
+              # by as much): calibrate again, and repeat until the aspect says the robot is near the
+              # axis; the servo steers onto it from there, on the camera.
+              - name: onto_the_axis
+                retry: 5
                 do:
-                  fallback:
-                    - check: "math::abs(facing_error_deg) <= facing_deg"
-                    - sequence:
-                        - action: face_axis
-                        - action: calibrate
+                  sequence:
+                    - action: align_on_axis      # to the axis 1.4 m out (at least): room for the servo
+                    - action: calibrate
+                    - check: "math::abs(landmark_aspect_deg) <= on_axis_deg"
+              - name: dock
+                action: servo
+              # Fine heading at the dock, from the secondary disk's parallax: turn (on the spot, so
+              # the position stays) until the calibrated heading faces along the axis.
+              - name: square_up
+                sequence:
+                  - action: calibrate
+                  - retry: 5
+                    do:
+                      fallback:
                         - check: "math::abs(facing_error_deg) <= facing_deg"
+                        - sequence:
+                            - action: face_axis
+                            - action: calibrate
+                            - check: "math::abs(facing_error_deg) <= facing_deg"
   # Stages 2 and 3 of a leg up to the calibration: dead reckoning with ANS until the leg's
   # landmark is close (rule 3), then calibration at it — scanning wider, then backing off, when
   # it is not where the estimate says.
@@ -73,12 +78,21 @@ trees:
             with: { goal: "{leg_pose}" }
       - action: stop
       - name: find_landmark
-        fallback:
-          - action: calibrate
-          - action: calibrate
-            with: { scan_deg: 150 }
-          - sequence:
-              - action: drive_distance
-                with: { distance_m: -0.5, speed_mps: 0.2 }
+        # Working in one place — calibrating, lining up, docking — the robot stands in the way of
+        # anyone walking by (a docking axis may cross a walker's lane): it senses all round every
+        # cycle (no dither: the camera rides on the turntable), and steps out of the way of a
+        # walker who would come too near; the work halted meanwhile starts afresh once the way
+        # is clear.
+        reactive_sequence:
+          - action: sense
+          - action: fuse
+          - action: give_way
+          - fallback:
               - action: calibrate
-                with: { scan_deg: 180 }
+              - action: calibrate
+                with: { scan_deg: 150 }
+              - sequence:
+                  - action: drive_distance
+                    with: { distance_m: -0.5, speed_mps: 0.2 }
+                  - action: calibrate
+                    with: { scan_deg: 180 }
