@@ -34,8 +34,11 @@ trees:
       # Stage 3 of the last leg: get near the goal landmark's axis, calibrate again there, and
       # servo to dock, closing onto the axis on the way.
       - name: final_approach
-        reactive_sequence:     # the first three: see `find_landmark`
+        # As `find_landmark` below: sense all round every cycle and give way to walkers — and
+        # keep dead reckoning on the prior map's walls while the manoeuvre moves the robot.
+        reactive_sequence:
           - action: sense
+          - action: localize
           - action: fuse
           - action: give_way
           - name: dock_at_the_landmark

@@ -207,7 +207,7 @@ fn the_servo_docks_from_an_8_degree_heading_error() {
     // robot ends facing the disk's centre from just off the axis (measured: 1.2 cm and 0.6°);
     // aiming past the dock (the default) it ends nearer the axis, heading for the aim point,
     // and `face_axis` after a calibration squares it up on the camera.
-    for (deg, seed, aim_past) in [(8.0, 9, -1.0), (-8.0, 10, -1.0), (8.0, 9, 0.2), (-8.0, 10, 0.2)] {
+    for (deg, seed, aim_past) in [(8.0, 9, -1.0), (-8.0, 10, -1.0), (8.0, 9, 0.1), (-8.0, 10, 0.1)] {
         let world = lab((8.35, 4.0, f64::to_radians(deg)));
         let mut sim = Sim::new(world.clone(), Profile::sparta(), seed);
         let mut shared = with_prior(&world);

@@ -125,8 +125,9 @@ pub fn specs() -> Vec<LeafSpec> {
                         dir: ParamDir::In,
                         ty: ValueType::Float,
                         unit: "m",
-                        default: Some(Literal::Float(0.2)),
-                        doc: "how far past the dock along the axis to aim (negative: θ_T = 0, eq. 5.33 as printed)",
+                        default: Some(Literal::Float(0.1)),
+                        doc: "how far past the dock along the axis to aim: nearer leaves less of the offset at the \
+                              dock, but turns harder at the end (negative: θ_T = 0, eq. 5.33 as printed)",
                     },
                 ]
             },
