@@ -357,7 +357,7 @@ fn the_hybrid_mission_docks_on_vision_where_dead_reckoning_alone_gets_within_dec
     // L1 without docking, then on to L2): ANS to within 1.2 m of each leg's pose, calibration
     // at its landmark, and at the goal the manoeuvre near its axis, the servo closing onto it,
     // and the turn that squares up on the camera. (`sparta experiment hybrid --seeds 20
-    // --odometry-error 0.15` measures medians of 1.0–1.2 cm and 0.07–0.08° on these worlds; `adaptive_nav`
+    // --odometry-error 0.15` measures medians of 0.7–1.1 cm and 0.05–0.08° on these worlds; `adaptive_nav`
     // alone ends 5–7 cm off.)
     for (world_rel, legs) in
         [("worlds/workspace_1.yaml", 1), ("worlds/cluttered_hall.yaml", 1), ("worlds/l_corridor.yaml", 2)]
