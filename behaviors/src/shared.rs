@@ -71,7 +71,7 @@ struct NavView {
     since: Vec<u64>,
     grid: Grid,
     /// The prior, with what the fused map has held occupied for [`SETTLED_SCANS`] or more (a
-    /// crate nobody mapped) at 1: what the robot knows of where it cannot see.
+    /// crate nobody mapped) at 1: what the robot knows of where it cannot see now.
     known: Grid,
 }
 
@@ -200,15 +200,10 @@ impl Shared {
         self.movers.iter().filter(move |(_, s)| *s == stamp).map(|(h, _)| h)
     }
 
-    /// [`Shared::nav_map`] and the prior map rasterized on its cells (1 = known obstacle or
-    /// beyond the walls).
-    pub fn nav_and_prior(&mut self) -> Option<(&Grid, &Grid)> {
-        self.nav_map()?;
-        self.nav.as_ref().map(|v| (&v.grid, &v.prior))
-    }
-
-    /// [`Shared::nav_map`], the prior map, and the prior with the settled obstacles the robot
-    /// found (held occupied for a while: not a person passing) burnt in.
+    /// [`Shared::nav_map`], the prior map rasterized on its cells (1 = known obstacle or beyond
+    /// the walls), and that prior with what settled in the fused map (held occupied for
+    /// [`SETTLED_SCANS`]: a crate nobody mapped; a person's trail held out of sight may count too)
+    /// burnt in.
     pub fn nav_prior_known(&mut self) -> Option<(&Grid, &Grid, &Grid)> {
         self.nav_map()?;
         self.nav.as_ref().map(|v| (&v.grid, &v.prior, &v.known))

@@ -5,9 +5,9 @@
 //!
 //! **What it plans on.** Within `horizon_m` of the robot, everything the sensors show; beyond
 //! it, the prior map and what the fused map has held occupied for 12 scans or more — a crate
-//! nobody mapped, not a person's trail — so that, having turned back from an aisle a crate
-//! closes, the robot does not turn back into it once the crate is out of sight. When that leaves
-//! no way, it plans beyond the horizon on the prior map alone.
+//! nobody mapped (a person's trail held out of sight can count too) — so that, having turned back
+//! from an aisle a crate closes, the robot does not turn back into it once the crate is out of
+//! sight. When that leaves no way, it plans beyond the horizon on the prior map alone.
 //!
 //! **People and other things that move.** Echoes nothing settled explains are tracked; where
 //! tracked walkers will be over the next 2 s is kept a wider berth (within the sensing horizon),
@@ -403,6 +403,7 @@ impl Leaf for Navigate {
             }
         }
         let Some((coarse, cost, what_stands, path)) = planned else {
+            ctx.say("no navigation map: run `sense` and `fuse` first");
             return self.finish(ctx, Status::Failure);
         };
         // Every command from here on is checked against the walkers ([`Guard`]).

@@ -128,7 +128,7 @@ impl Guard {
         nearest.or(farthest).map_or((0.0, 0.0), |(_, c)| c)
     }
 
-    /// Whether (`v`, `omega`) is safe for a robot at `pose` (module doc); every command is while
+    /// Whether (`v`, `omega`) is safe for a robot at `pose` (module doc); any command is, while
     /// no walker is within [`RANGE_M`].
     pub fn safe(&self, pose: &Isometry2<f64>, v: f64, omega: f64) -> bool {
         !self.active(P2::from(pose.translation.vector))
