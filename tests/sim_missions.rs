@@ -404,3 +404,16 @@ fn the_hybrid_mission_gives_way_to_the_walker_crossing_the_docking_axis() {
     let (e, h) = (r.final_position_error_m.unwrap(), r.final_heading_error_deg.unwrap());
     assert!(e < 0.05 && h.abs() < 1.0, "{e:.3} m, {h:.2}° from the docking pose");
 }
+
+#[test]
+fn a_persons_trail_does_not_hide_the_person_walking_back_along_it() {
+    // The untuned workshop, seed 7 (odometry error 0.15): the person crossing the shop walks
+    // back along the cells they left occupied on the way out, out of the robot's sight. Counted
+    // as settled (held occupied for 12 scans), those cells explained the person's echoes, the
+    // robot lost track of them 1 m away and was walked into. Cells a walker was tracked on do not
+    // settle now.
+    let w = world("worlds/untuned/workshop.yaml");
+    let r = run(tree("trees/hybrid_mission.yaml"), w.world, w.profile, &RunOptions::new(7, 300.0), |_, _| {})
+        .unwrap();
+    assert_eq!((r.outcome, r.collisions), ("success", 0), "{:?}", r.reason);
+}

@@ -69,6 +69,8 @@ struct NavView {
     prior: Grid,
     /// Per cell, the scan from which the fused map has held it occupied.
     since: Vec<u64>,
+    /// Per cell, whether a walker was tracked on it since then ([`Shared::mark_walked`]).
+    walked: Vec<bool>,
     grid: Grid,
     /// The prior, with what the fused map has held occupied for [`SETTLED_SCANS`] or more (a
     /// crate nobody mapped) at 1: what the robot knows of where it cannot see now.
@@ -112,34 +114,39 @@ impl Shared {
         if stale {
             let fused = map.map();
             let stamp = self.scans_fused;
-            let (prior, mut since) = match self.nav.take() {
+            let (prior, mut since, mut walked) = match self.nav.take() {
                 Some(v) if v.prior.width == fused.width && v.prior.origin == fused.origin => {
-                    (v.prior, v.since)
+                    (v.prior, v.since, v.walked)
                 }
                 _ => {
                     let prior = match &self.prior {
                         Some(p) => p.rasterize(&fused),
                         None => fused.like(0.0),
                     };
-                    (prior, vec![NOT_OCCUPIED; fused.cells.len()])
+                    (prior, vec![NOT_OCCUPIED; fused.cells.len()], vec![false; fused.cells.len()])
                 }
             };
-            for (t, &v) in since.iter_mut().zip(&fused.cells) {
+            for ((t, w), &v) in since.iter_mut().zip(walked.iter_mut()).zip(&fused.cells) {
                 *t = match (v >= OCCUPIED, *t) {
                     (false, _) => NOT_OCCUPIED,
                     (true, NOT_OCCUPIED) => stamp,
                     (true, t) => t,
                 };
+                if *t == NOT_OCCUPIED {
+                    *w = false;
+                }
             }
+            // Settled: held occupied for a while, and no walker tracked on it meanwhile (a trail
+            // held out of sight is not a crate).
+            let settled = |k: usize| {
+                since[k] != NOT_OCCUPIED && stamp.saturating_sub(since[k]) >= SETTLED_SCANS && !walked[k]
+            };
             self.movers.retain(|(_, seen)| stamp.saturating_sub(*seen) < MOVER_MEMORY_SCANS);
             if let Some(scan) = &self.scan {
                 for (ping, arc) in echo_arcs(scan, map.models(), fused.resolution) {
                     let explained = arc.iter().any(|&p| {
                         near_prior_obstacle(&prior, p, EXPLAINED_WITHIN_M)
-                            || fused.cell_of(p).is_some_and(|(i, j)| {
-                                stamp.saturating_sub(since[fused.index(i, j)]) >= SETTLED_SCANS
-                                    && since[fused.index(i, j)] != NOT_OCCUPIED
-                            })
+                            || fused.cell_of(p).is_some_and(|(i, j)| settled(fused.index(i, j)))
                     });
                     if !explained {
                         // Where on the arc: where the fused map (earlier scans, other beams, other
@@ -171,12 +178,12 @@ impl Shared {
                 }
             }
             let mut known = prior.clone();
-            for (k, &t) in known.cells.iter_mut().zip(&since) {
-                if t != NOT_OCCUPIED && stamp.saturating_sub(t) >= SETTLED_SCANS {
-                    *k = 1.0;
+            for (k, cell) in known.cells.iter_mut().enumerate() {
+                if settled(k) {
+                    *cell = 1.0;
                 }
             }
-            self.nav = Some(NavView { scans_fused: stamp, prior, since, grid, known });
+            self.nav = Some(NavView { scans_fused: stamp, prior, since, walked, grid, known });
         }
         self.nav.as_ref().map(|v| &v.grid)
     }
@@ -200,10 +207,26 @@ impl Shared {
         self.movers.iter().filter(move |(_, s)| *s == stamp).map(|(h, _)| h)
     }
 
+    /// Mark the cells within `radius` of each of `points` (where walkers are tracked) as walked
+    /// on: until the fused map sees them free again, they do not settle.
+    pub fn mark_walked(&mut self, points: impl IntoIterator<Item = P2>, radius: f64) {
+        let Some(v) = self.nav.as_mut() else { return };
+        for p in points {
+            let (is, js) = v.grid.window(p, radius);
+            for j in js {
+                for i in is.clone() {
+                    if (v.grid.center(i, j) - p).norm() <= radius {
+                        let k = v.grid.index(i, j);
+                        v.walked[k] = true;
+                    }
+                }
+            }
+        }
+    }
+
     /// [`Shared::nav_map`], the prior map rasterized on its cells (1 = known obstacle or beyond
     /// the walls), and that prior with what settled in the fused map (held occupied for
-    /// [`SETTLED_SCANS`]: a crate nobody mapped; a person's trail held out of sight may count too)
-    /// burnt in.
+    /// [`SETTLED_SCANS`] with no walker tracked on it: a crate nobody mapped) burnt in.
     pub fn nav_prior_known(&mut self) -> Option<(&Grid, &Grid, &Grid)> {
         self.nav_map()?;
         self.nav.as_ref().map(|v| (&v.grid, &v.prior, &v.known))

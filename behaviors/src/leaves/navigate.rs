@@ -4,8 +4,8 @@
 //! the tree gives it; at the goal it turns to the goal heading.
 //!
 //! **What it plans on.** Within `horizon_m` of the robot, everything the sensors show; beyond
-//! it, the prior map and what the fused map has held occupied for 12 scans or more — a crate
-//! nobody mapped (a person's trail held out of sight can count too) — so that, having turned back
+//! it, the prior map and what the fused map has held occupied for 12 scans or more with no walker
+//! tracked on it — a crate nobody mapped, not a person's trail — so that, having turned back
 //! from an aisle a crate closes, the robot does not turn back into it once the crate is out of
 //! sight. When that leaves no way, it plans beyond the horizon on the prior map alone.
 //!
@@ -81,6 +81,9 @@ const KEEP_COURSE_BEYOND_M: f64 = 1.5;
 /// [`Guard`] may pick up to this speed to get out of a walker's way even when the tree's speed
 /// is lower (its rollouts keep the static clearance), m/s.
 pub(crate) const GUARD_MIN_TOP_MPS: f64 = 0.5;
+/// Cells this near a tracked walker's point are walked on ([`crate::shared::Shared::mark_walked`]),
+/// metres: a person's width, from the middle of their echoes.
+pub(crate) const WALKED_RADIUS_M: f64 = 0.4;
 /// The planned path may be this much longer than the straight line before the goal counts as
 /// cut off (with [`DETOUR_SLACK_M`]): a path around the whole obstacle the goal is behind.
 const DETOUR_FACTOR: f64 = 1.5;
@@ -377,6 +380,7 @@ impl Leaf for Navigate {
         let predicted: Vec<P2> =
             self.tracker.predicted(ctx.now, PREDICT_S, PREDICT_STEP_S).into_iter().filter(near).collect();
         let walkers = self.tracker.walkers(ctx.now);
+        ctx.shared.mark_walked(walkers.iter().map(|(at, _)| *at), WALKED_RADIUS_M);
         let inflation = profile.drive.robot_radius_m + p.clearance;
         // The plan: beyond the horizon on what is known there — the prior and the obstacles found
         // and still held (so that the robot does not turn back for a crate it drove round once
