@@ -72,8 +72,8 @@ struct NavView {
     /// Per cell, whether a walker was tracked on it since then ([`Shared::mark_walked`]).
     walked: Vec<bool>,
     grid: Grid,
-    /// The prior, with what the fused map has held occupied for [`SETTLED_SCANS`] or more (a
-    /// crate nobody mapped) at 1: what the robot knows of where it cannot see now.
+    /// The prior, with what settled (held occupied for [`SETTLED_SCANS`] or more, no walker
+    /// tracked on it: a crate nobody mapped) at 1: what the robot knows of where it cannot see now.
     known: Grid,
 }
 

@@ -13,6 +13,7 @@
 
 use crate::fusion::Grid;
 use crate::leaf::{Leaf, LeafKind, LeafSpec, TickCtx};
+use crate::leaves::motion::{fail, stop};
 use crate::leaves::navigate::GUARD_MIN_TOP_MPS;
 use crate::nav::guard::WALKER_KEEP_M;
 use crate::nav::movers::MoverTracker;
@@ -55,8 +56,7 @@ impl GiveWay {
             && let Some(robot) = ctx.robot()
             && let Err(e) = robot.drive().stop()
         {
-            ctx.say(e.to_string());
-            return Status::Failure;
+            return fail(ctx, e);
         }
         Status::Success
     }
@@ -68,10 +68,7 @@ impl Leaf for GiveWay {
         let profile = robot.profile().clone();
         let odometry = match robot.drive().odometry() {
             Ok(o) => o,
-            Err(e) => {
-                ctx.say(e.to_string());
-                return Status::Failure;
-            }
+            Err(e) => return fail(ctx, e),
         };
         let pose = ctx.shared.pose(&odometry.pose);
         let stamp = ctx.shared.scans_fused;
@@ -79,8 +76,7 @@ impl Leaf for GiveWay {
             ctx.say("no navigation map: run `sense` and `fuse` first");
             return Status::Failure;
         };
-        let factor = (STANDING_RESOLUTION_M / map.resolution).round().max(1.0) as usize;
-        let standing: Grid = map.coarsened_max(factor);
+        let resolution = map.resolution;
         if self.scan != Some(stamp) {
             self.scan = Some(stamp);
             self.tracker.update(ctx.now, ctx.shared.new_movers());
@@ -89,6 +85,10 @@ impl Leaf for GiveWay {
         if walkers.is_empty() {
             return self.clear(ctx);
         }
+        // What stands, for the guard's static clearance: only with someone to give way to.
+        let Some(map) = ctx.shared.nav_map() else { return Status::Failure };
+        let factor = (STANDING_RESOLUTION_M / resolution).round().max(1.0) as usize;
+        let standing: Grid = map.coarsened_max(factor);
         let standing = CostMap::new(&standing, None, profile.drive.robot_radius_m + WALKER_KEEP_M);
         let guard = Guard::new(walkers, standing, &profile, GUARD_MIN_TOP_MPS);
         if guard.safe(&pose, 0.0, 0.0) {
@@ -113,18 +113,13 @@ impl Leaf for GiveWay {
                 self.moving = true;
                 Status::Running
             }
-            Err(e) => {
-                ctx.say(e.to_string());
-                Status::Failure
-            }
+            Err(e) => fail(ctx, e),
         }
     }
 
     fn halt(&mut self, robot: Option<&mut dyn sparta_drivers::Robot>) {
-        if std::mem::take(&mut self.moving)
-            && let Some(r) = robot
-        {
-            let _ = r.drive().stop();
+        if std::mem::take(&mut self.moving) {
+            stop(robot);
         }
     }
 }
