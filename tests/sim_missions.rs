@@ -417,3 +417,16 @@ fn a_persons_trail_does_not_hide_the_person_walking_back_along_it() {
         .unwrap();
     assert_eq!((r.outcome, r.collisions), ("success", 0), "{:?}", r.reason);
 }
+
+#[test]
+fn a_pallet_taken_for_a_walker_stands_again_once_heard_from_a_metre_apart() {
+    // The untuned workshop, seed 8 (odometry error 0.15): on the way to G2 the robot passes the
+    // unmapped pallet obliquely; its far and near sides heard together fit no still disc for a
+    // scan, and taken for a walker riding along beside the robot it closed the robot's way out of
+    // the path of the person crossing the shop, who walked into it. Heard from places a metre
+    // apart, it fits one still thing again within a few scans, and now counts as standing.
+    let w = world("worlds/untuned/workshop.yaml");
+    let r = run(tree("trees/hybrid_mission.yaml"), w.world, w.profile, &RunOptions::new(8, 300.0), |_, _| {})
+        .unwrap();
+    assert_eq!((r.outcome, r.collisions), ("success", 0), "{:?}", r.reason);
+}

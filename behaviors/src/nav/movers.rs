@@ -9,7 +9,8 @@
 //! a track whose every echo is the range, within [`STILL_FIT_M`], from one fixed round thing of
 //! radius at most [`STILL_RADIUS_M`] inside the beam that heard it is taken to stand still
 //! ([`still_fit`]). A walker coming nearer or going away, or passing from one beam to the next
-//! while the robot stands, fits no such thing.
+//! while the robot stands, fits no such thing. A track taken for a mover is taken to stand after
+//! all when what it heard over the last 3 s, from places a metre apart, fits closely.
 
 use sparta_drivers::geometry::{P2, V2, wrap_angle};
 
@@ -57,8 +58,9 @@ pub struct Track {
     pub pings: Vec<(f64, Ping)>,
     /// Whether the track may stand still: its pings have fitted one thing standing still
     /// ([`still_fit`]) at every update so far. Once they do not, it has moved, and it stays a
-    /// mover for as long as it is tracked: a walker who stops may walk on (and one passing a
-    /// robot that only turns keeps the range, like a big round thing would).
+    /// mover — a walker who stops may walk on (and one passing a robot that only turns keeps the
+    /// range, like a big round thing would) — unless the pings of its window, heard from places
+    /// [`STILL_AGAIN_APART_M`] apart, fit a still thing closely ([`STILL_AGAIN_FIT_M`]).
     pub still: bool,
 }
 
@@ -109,6 +111,15 @@ const HEADING_WINDOW_S: f64 = 3.0;
 /// standing still: sonar's noise (1 cm) plus a square's corners (a 0.6 m crate is 0.3 m across
 /// its faces, 0.42 m across its corners).
 const STILL_FIT_M: f64 = 0.08;
+/// A mover is taken to stand after all when the pings of its window, heard from places at least
+/// this far apart (metres), fit one thing standing still within [`STILL_AGAIN_FIT_M`]: a pallet
+/// first heard obliquely from afar, together with its near side, fits no disc for a scan or two,
+/// and as a walker riding along beside the robot it closed the way out of a person's path
+/// (workshop, hybrid seed 8). Heard from one place only, a walker who stopped fits a still thing
+/// too, and may walk on.
+const STILL_AGAIN_APART_M: f64 = 1.0;
+/// ... the fit that takes: half of [`STILL_FIT_M`], metres.
+const STILL_AGAIN_FIT_M: f64 = 0.5 * STILL_FIT_M;
 /// The largest round thing a still one is fitted as, metres.
 const STILL_RADIUS_M: f64 = 0.5;
 
@@ -156,10 +167,13 @@ impl MoverTracker {
                     t.history.push((now, blob));
                     t.pings.retain(|h| now - h.0 <= HEADING_WINDOW_S);
                     t.pings.extend(pings);
-                    if t.still {
-                        let pings: Vec<Ping> = t.pings.iter().map(|h| h.1).collect();
-                        t.still = still_fit(&pings) <= STILL_FIT_M;
-                    }
+                    let pings: Vec<Ping> = t.pings.iter().map(|h| h.1).collect();
+                    t.still = if t.still {
+                        still_fit(&pings) <= STILL_FIT_M
+                    } else {
+                        heard_from_apart(&pings, STILL_AGAIN_APART_M)
+                            && still_fit(&pings) <= STILL_AGAIN_FIT_M
+                    };
                 }
                 None => {
                     // A new track is not matched again within the same scan.
@@ -214,6 +228,14 @@ impl MoverTracker {
     fn moving(&self) -> impl Iterator<Item = &Track> + '_ {
         self.tracks.iter().filter(|t| t.hits >= CONFIRM_HITS && !t.still && t.velocity.norm() > 0.1)
     }
+}
+
+/// Whether two of `pings` were heard from transducers at least `apart` metres apart.
+fn heard_from_apart(pings: &[Ping], apart: f64) -> bool {
+    pings
+        .iter()
+        .enumerate()
+        .any(|(k, a)| pings[k + 1..].iter().any(|b| (a.origin - b.origin).norm() >= apart))
 }
 
 /// The groups of echoes whose points are linked by [`BLOB_LINK_M`]: each group's centroid and
@@ -450,6 +472,36 @@ mod tests {
         assert!(track.velocity.norm() > 0.1, "the echo slides: {:?}", track.velocity);
         assert!(track.still, "fit {}", still_fit(&track.pings.iter().map(|h| h.1).collect::<Vec<_>>()));
         assert!(tr.walkers(3.0).is_empty() && tr.predicted(3.0, 1.0, 0.5).is_empty());
+    }
+
+    #[test]
+    fn a_bin_taken_for_a_mover_stands_again_once_heard_well_from_a_metre_apart() {
+        // The bin of the test above, heard on the 45° beam and then the 90° one; the first two
+        // echoes come from farther off (0.2 m: a wall behind it, say), so no still thing fits
+        // and the track is taken for a mover. Once they have left the 3 s window, the rest —
+        // heard from places 1.5 m apart — fit the bin, and it stands again.
+        let (bin, r) = (P2::new(2.0, 1.0), 0.3);
+        let mut tr = MoverTracker::new();
+        let (mut was_mover, mut heard) = (false, 0);
+        for k in 0..24 {
+            let t = k as f64 * 0.2;
+            let s = P2::new(0.5 * t, 0.0);
+            let to = bin - s;
+            for beam in [std::f64::consts::FRAC_PI_4, std::f64::consts::FRAC_PI_2] {
+                if wrap_angle(to.y.atan2(to.x) - beam).abs() <= HALF {
+                    let off = if heard < 2 { 0.2 } else { 0.0 };
+                    tr.update(t, &[ping(s, beam, to.norm() - r + off)]);
+                    heard += 1;
+                }
+            }
+            was_mover |= tr.tracks.first().is_some_and(|t| !t.still);
+        }
+        assert_eq!(tr.tracks.len(), 1);
+        assert!(was_mover, "the first echoes fit nothing still");
+        let pings: Vec<Ping> = tr.tracks[0].pings.iter().map(|h| h.1).collect();
+        assert!(heard_from_apart(&pings, 1.0), "{pings:?}");
+        assert!(tr.tracks[0].still, "fit {}", still_fit(&pings));
+        assert!(tr.walkers(4.6).is_empty());
     }
 
     #[test]
