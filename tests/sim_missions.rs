@@ -286,6 +286,13 @@ fn adaptive(world_rel: &str, seed: u64, overrides: Vec<(&str, sparta_behaviors::
     run(tree("trees/adaptive_nav.yaml"), w.world, w.profile, &o, |_, _| {}).unwrap()
 }
 
+/// `trees/hybrid_mission.yaml` in `world` with `seed`, as the world file has it.
+fn hybrid(world_rel: &str, seed: u64) -> RunReport {
+    let w = world(world_rel);
+    run(tree("trees/hybrid_mission.yaml"), w.world, w.profile, &RunOptions::new(seed, 300.0), |_, _| {})
+        .unwrap()
+}
+
 #[test]
 fn adaptive_nav_reaches_the_dock_in_workspace_1_without_contact() {
     for seed in 0..3 {
@@ -362,10 +369,7 @@ fn the_hybrid_mission_docks_on_vision_where_dead_reckoning_alone_gets_within_dec
     for (world_rel, legs) in
         [("worlds/workspace_1.yaml", 1), ("worlds/cluttered_hall.yaml", 1), ("worlds/l_corridor.yaml", 2)]
     {
-        let w = world(world_rel);
-        let r =
-            run(tree("trees/hybrid_mission.yaml"), w.world, w.profile, &RunOptions::new(1, 300.0), |_, _| {})
-                .unwrap();
+        let r = hybrid(world_rel, 1);
         assert_eq!((r.outcome, r.collisions), ("success", 0), "{world_rel}: {:?}", r.reason);
         let (e, h) = (r.final_position_error_m.unwrap(), r.final_heading_error_deg.unwrap());
         assert!(e < 0.03 && h.abs() < 0.3, "{world_rel}: {e:.3} m, {h:.2}° from the docking pose");
@@ -412,9 +416,7 @@ fn a_persons_trail_does_not_hide_the_person_walking_back_along_it() {
     // as settled (held occupied for 12 scans), those cells explained the person's echoes, the
     // robot lost track of them 1 m away and was walked into. Cells a walker was tracked on do not
     // settle now.
-    let w = world("worlds/untuned/workshop.yaml");
-    let r = run(tree("trees/hybrid_mission.yaml"), w.world, w.profile, &RunOptions::new(7, 300.0), |_, _| {})
-        .unwrap();
+    let r = hybrid("worlds/untuned/workshop.yaml", 7);
     assert_eq!((r.outcome, r.collisions), ("success", 0), "{:?}", r.reason);
 }
 
@@ -425,8 +427,6 @@ fn a_pallet_taken_for_a_walker_stands_again_once_heard_from_a_metre_apart() {
     // scan, and taken for a walker riding along beside the robot it closed the robot's way out of
     // the path of the person crossing the shop, who walked into it. Heard from places a metre
     // apart, it fits one still thing again within a few scans, and now counts as standing.
-    let w = world("worlds/untuned/workshop.yaml");
-    let r = run(tree("trees/hybrid_mission.yaml"), w.world, w.profile, &RunOptions::new(8, 300.0), |_, _| {})
-        .unwrap();
+    let r = hybrid("worlds/untuned/workshop.yaml", 8);
     assert_eq!((r.outcome, r.collisions), ("success", 0), "{:?}", r.reason);
 }

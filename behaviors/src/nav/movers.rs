@@ -115,8 +115,9 @@ const STILL_FIT_M: f64 = 0.08;
 /// this far apart (metres), fit one thing standing still within [`STILL_AGAIN_FIT_M`]: a pallet
 /// first heard obliquely from afar, together with its near side, fits no disc for a scan or two,
 /// and as a walker riding along beside the robot it closed the way out of a person's path
-/// (workshop, hybrid seed 8). Heard from one place only, a walker who stopped fits a still thing
-/// too, and may walk on.
+/// (workshop, hybrid seed 8). Heard from one place, the fit says little (a walker passing a
+/// robot that only turns keeps the range); a walker who stopped fits too, and once it walks on
+/// its echoes stop fitting within a scan or two and it is a mover again.
 const STILL_AGAIN_APART_M: f64 = 1.0;
 /// ... the fit that takes: half of [`STILL_FIT_M`], metres.
 const STILL_AGAIN_FIT_M: f64 = 0.5 * STILL_FIT_M;
