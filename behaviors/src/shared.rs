@@ -212,14 +212,8 @@ impl Shared {
     pub fn mark_walked(&mut self, points: impl IntoIterator<Item = P2>, radius: f64) {
         let Some(v) = self.nav.as_mut() else { return };
         for p in points {
-            let (is, js) = v.grid.window(p, radius);
-            for j in js {
-                for i in is.clone() {
-                    if (v.grid.center(i, j) - p).norm() <= radius {
-                        let k = v.grid.index(i, j);
-                        v.walked[k] = true;
-                    }
-                }
+            for k in v.grid.cells_within(p, radius) {
+                v.walked[k] = true;
             }
         }
     }

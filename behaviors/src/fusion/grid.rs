@@ -144,6 +144,14 @@ impl Grid {
             lo(p.y, self.origin.y, self.height)..hi(p.y, self.origin.y, self.height),
         )
     }
+
+    /// The indices of the cells whose centres lie within `radius` of `p`.
+    pub fn cells_within(&self, p: P2, radius: f64) -> impl Iterator<Item = usize> + '_ {
+        let (is, js) = self.window(p, radius);
+        js.flat_map(move |j| is.clone().map(move |i| (i, j)))
+            .filter(move |&(i, j)| (self.center(i, j) - p).norm() <= radius)
+            .map(|(i, j)| self.index(i, j))
+    }
 }
 
 /// An open square floor of `n` × `n` cells of `resolution` metres from the origin, with a wall
@@ -206,5 +214,17 @@ mod tests {
         assert_eq!(xs.start, 0);
         assert_eq!(ys.end, 160);
         assert!(xs.end >= 22 && ys.start <= 138);
+    }
+
+    #[test]
+    fn the_cells_within_a_radius_are_those_whose_centres_are() {
+        // 0.1 m cells from the origin; centres at 0.05, 0.15, ... Round (0.2, 0.2) at 0.1 m: the
+        // four centres (0.15 | 0.25, 0.15 | 0.25), 0.0707 m off; the next ones out are 0.158 m.
+        let g = Grid::covering(P2::new(0.0, 0.0), P2::new(1.0, 1.0), 0.1, 0.0);
+        let mut cells: Vec<usize> = g.cells_within(P2::new(0.2, 0.2), 0.1).collect();
+        cells.sort_unstable();
+        assert_eq!(cells, vec![g.index(1, 1), g.index(2, 1), g.index(1, 2), g.index(2, 2)]);
+        // At a corner the window is clamped: only the one centre within 0.1 m of (0, 0).
+        assert_eq!(g.cells_within(P2::new(0.0, 0.0), 0.1).collect::<Vec<_>>(), vec![g.index(0, 0)]);
     }
 }

@@ -552,14 +552,8 @@ fn length(path: &[P2]) -> f64 {
 /// is sensed again before the robot gets there, but a crate it drove round is still there.
 fn within_horizon(map: &Grid, beyond: &Grid, here: P2, horizon: f64) -> Grid {
     let mut out = beyond.clone();
-    let (is, js) = map.window(here, horizon);
-    for j in js {
-        for i in is.clone() {
-            if (map.center(i, j) - here).norm() <= horizon {
-                let k = map.index(i, j);
-                out.cells[k] = map.cells[k];
-            }
-        }
+    for k in map.cells_within(here, horizon) {
+        out.cells[k] = map.cells[k];
     }
     out
 }
