@@ -168,12 +168,12 @@ impl MoverTracker {
                     t.history.push((now, blob));
                     t.pings.retain(|h| now - h.0 <= HEADING_WINDOW_S);
                     t.pings.extend(pings);
-                    let pings: Vec<Ping> = t.pings.iter().map(|h| h.1).collect();
+                    let fits =
+                        |bound: f64| still_fit(&t.pings.iter().map(|h| h.1).collect::<Vec<_>>()) <= bound;
                     t.still = if t.still {
-                        still_fit(&pings) <= STILL_FIT_M
+                        fits(STILL_FIT_M)
                     } else {
-                        heard_from_apart(&pings, STILL_AGAIN_APART_M)
-                            && still_fit(&pings) <= STILL_AGAIN_FIT_M
+                        heard_from_apart(&t.pings, STILL_AGAIN_APART_M) && fits(STILL_AGAIN_FIT_M)
                     };
                 }
                 None => {
@@ -232,11 +232,11 @@ impl MoverTracker {
 }
 
 /// Whether two of `pings` were heard from transducers at least `apart` metres apart.
-fn heard_from_apart(pings: &[Ping], apart: f64) -> bool {
+fn heard_from_apart(pings: &[(f64, Ping)], apart: f64) -> bool {
     pings
         .iter()
         .enumerate()
-        .any(|(k, a)| pings[k + 1..].iter().any(|b| (a.origin - b.origin).norm() >= apart))
+        .any(|(k, a)| pings[k + 1..].iter().any(|b| (a.1.origin - b.1.origin).norm() >= apart))
 }
 
 /// The groups of echoes whose points are linked by [`BLOB_LINK_M`]: each group's centroid and
@@ -500,7 +500,7 @@ mod tests {
         assert_eq!(tr.tracks.len(), 1);
         assert!(was_mover, "the first echoes fit nothing still");
         let pings: Vec<Ping> = tr.tracks[0].pings.iter().map(|h| h.1).collect();
-        assert!(heard_from_apart(&pings, 1.0), "{pings:?}");
+        assert!(heard_from_apart(&tr.tracks[0].pings, 1.0), "{pings:?}");
         assert!(tr.tracks[0].still, "fit {}", still_fit(&pings));
         assert!(tr.walkers(4.6).is_empty());
     }
