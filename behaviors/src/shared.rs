@@ -9,6 +9,8 @@ use sparta_drivers::geometry::{P2, V2};
 
 use crate::fusion::infrared::IrEnvelope;
 use crate::fusion::{Grid, MapBuilder, Scan, SensorModels};
+use crate::hybrid::calibrate::LandmarkPose;
+use crate::hybrid::zone::{CalibrationRegion, K_95, TargetZone, target_zone};
 use crate::nav::PriorMap;
 use crate::nav::costmap::OCCUPIED;
 use crate::nav::movers::{Heard, Ping};
@@ -93,6 +95,23 @@ impl Shared {
     pub fn current_leg(&self) -> Option<&crate::nav::Leg> {
         let legs = &self.prior.as_ref()?.legs;
         legs.get(self.leg.min(legs.len().checked_sub(1)?))
+    }
+
+    /// The target zone of the leg under way (SPEC §5, ch. 6) for a pose estimate whose position
+    /// is uncertain by `sd` metres (1 σ): the circle round `leg_pose` holding the robot with 95 %
+    /// confidence, no larger than the room round it from which the leg's landmark can be
+    /// calibrated ([`crate::hybrid::zone::target_zone`]).
+    pub fn leg_zone(&self, region: &CalibrationRegion, sd: f64) -> Option<TargetZone> {
+        let leg = self.current_leg()?;
+        let landmark = self.prior.as_ref()?.landmark(&leg.landmark)?;
+        let cov = nalgebra::Matrix2::identity() * sd * sd;
+        Some(target_zone(
+            &cov,
+            K_95,
+            region,
+            &LandmarkPose::from(landmark),
+            P2::from(leg.pose.translation.vector),
+        ))
     }
 
     /// Whether the leg under way is the mission's last (the one that docks); true without a
@@ -289,4 +308,46 @@ fn near_prior_obstacle(prior: &Grid, p: P2, radius: f64) -> bool {
     let (is, js) = prior.window(p, radius);
     js.into_iter()
         .any(|j| is.clone().any(|i| prior.get(i, j) >= 0.5 && (prior.center(i, j) - p).norm() <= radius))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::nav::Leg;
+    use sparta_drivers::world::{Landmark, LandmarkGeometry};
+
+    /// A mission of one leg, to a landmark at (5, 2) facing west, docking 1 m in front of it.
+    fn one_leg() -> Shared {
+        let landmark = Landmark {
+            id: "G".into(),
+            position: P2::new(5.0, 2.0),
+            normal: std::f64::consts::PI,
+            geometry: LandmarkGeometry::default(),
+        };
+        let leg = Leg { landmark: "G".into(), pose: landmark.docking_pose(1.0) };
+        let prior = PriorMap {
+            min: P2::new(0.0, 0.0),
+            max: P2::new(6.0, 4.0),
+            obstacles: vec![],
+            landmarks: vec![landmark],
+            mission: None,
+            legs: vec![leg],
+        };
+        Shared { prior: Some(prior), ..Default::default() }
+    }
+
+    #[test]
+    fn a_legs_target_zone_is_the_estimates_95_percent_circle_within_the_calibration_room() {
+        // SPARTA's camera (f_y 600 px, 480 px high) fits the 0.25 m disk from 2·600·0.25/480 =
+        // 0.625 m out to 4 m, up to 60° off the axis: 1 m out on the axis, the room round the
+        // docking pose is min(4 − 1, 1 − 0.625, 1 · sin 60°) = 0.375 m.
+        let region = CalibrationRegion::of_profile(&sparta_drivers::Profile::sparta());
+        let shared = one_leg();
+        let sure = shared.leg_zone(&region, 0.05).unwrap();
+        assert!((sure.radius_m - K_95 * 0.05).abs() < 1e-12 && sure.calibratable, "{sure:?}");
+        assert!((sure.radius_m - 0.122387).abs() < 1e-6);
+        let unsure = shared.leg_zone(&region, 0.5).unwrap();
+        assert!((unsure.radius_m - 0.375).abs() < 1e-12 && !unsure.calibratable, "{unsure:?}");
+        assert!(Shared::default().leg_zone(&region, 0.05).is_none(), "no mission, no zone");
+    }
 }

@@ -47,6 +47,11 @@ pub const PROVIDED_KEYS: &[KeySpec] = &[
         doc: "how far the pose estimate is from `leg_pose`, metres (rule 3: goal close → vision)",
     },
     KeySpec {
+        name: "leg_zone_m",
+        ty: ValueType::Float,
+        doc: "the radius of the current leg's target zone round `leg_pose`, metres (ch. 6): where the robot is, with 95 % confidence, when the pose estimate is at `leg_pose`, no larger than the room from which the leg's landmark can be calibrated (rule 3: within it, vision)",
+    },
+    KeySpec {
         name: "last_leg",
         ty: ValueType::Bool,
         doc: "the current leg is the mission's last, to the goal landmark (earlier legs go to its `via` landmarks)",
