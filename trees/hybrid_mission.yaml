@@ -7,12 +7,13 @@
 #   sparta run trees/hybrid_mission.yaml --world worlds/workspace_1.yaml --json
 #
 # Rule 3, "goal close → vision", is the `goal_close` check below: the ANS stage runs until the
-# pose estimate is within `vision_within_m` of the leg's pose (`leg_pose`), and the camera takes over.
+# pose estimate is within the leg's target zone (`leg_zone_m`: the 95 % circle of the estimate's
+# uncertainty round `leg_pose`, no larger than the room the landmark can be calibrated from), and
+# the camera takes over.
 description: Dead reckoning with ANS to the goal's target zone, then calibration at the landmark and visual-servo docking.
 include: [adaptive_nav.yaml]
 main: hybrid
 blackboard:
-  vision_within_m: 1.2       # rule 3: this close to the docking pose (by the estimate), use vision
   calibrations: 0
   on_axis_deg: 4.0           # near the landmark's axis: the aspect within this (4° at 1.4 m is 10 cm; the servo closes the rest)
   facing_deg: 0.2            # squared up: the calibrated heading within this of the docking pose's
@@ -68,15 +69,15 @@ trees:
                             - action: face_axis
                             - action: calibrate
                             - check: "math::abs(facing_error_deg) <= facing_deg"
-  # Stages 2 and 3 of a leg up to the calibration: dead reckoning with ANS until the leg's
-  # landmark is close (rule 3), then calibration at it — scanning wider, then backing off, when
+  # Stages 2 and 3 of a leg up to the calibration: dead reckoning with ANS until the estimate is
+  # in the leg's target zone (rule 3), then calibration at it — scanning wider, then backing off, when
   # it is not where the estimate says.
   to_the_landmark:
     sequence:
       - name: dead_reckoning
         reactive_fallback:
           - name: goal_close
-            check: "leg_distance_m <= vision_within_m"
+            check: "leg_distance_m <= leg_zone_m"
           - subtree: main
             with: { goal: "{leg_pose}" }
       - action: stop
