@@ -135,7 +135,7 @@ impl Leaf for Assess {
         let profile = robot.profile().clone();
         let pose = ctx.shared.pose(&pose);
         let Some(map) = ctx.shared.nav_map() else {
-            ctx.say("no navigation map: run `sense` and `fuse` first");
+            ctx.say(super::NO_MAP);
             return Status::Failure;
         };
         let kernel = WodfKernel::cached(&mut self.kernel, r_s, map.resolution);

@@ -73,7 +73,7 @@ impl Leaf for GiveWay {
         let pose = ctx.shared.pose(&odometry.pose);
         let stamp = ctx.shared.scans_fused;
         let Some(map) = ctx.shared.nav_map() else {
-            ctx.say("no navigation map: run `sense` and `fuse` first");
+            ctx.say(super::NO_MAP);
             return Status::Failure;
         };
         let resolution = map.resolution;
@@ -86,7 +86,10 @@ impl Leaf for GiveWay {
             return self.clear(ctx);
         }
         // What stands, for the guard's static clearance: only with someone to give way to.
-        let Some(map) = ctx.shared.nav_map() else { return Status::Failure };
+        let Some(map) = ctx.shared.nav_map() else {
+            ctx.say(super::NO_MAP);
+            return Status::Failure;
+        };
         let factor = (STANDING_RESOLUTION_M / resolution).round().max(1.0) as usize;
         let standing: Grid = map.coarsened_max(factor);
         let standing = CostMap::new(&standing, None, profile.drive.robot_radius_m + WALKER_KEEP_M);

@@ -19,6 +19,9 @@ pub mod sensing;
 use crate::blackboard::ValueType;
 use crate::leaf::{KeySpec, Registry};
 
+/// What a leaf that needs the navigation map says when there is none.
+pub(crate) const NO_MAP: &str = "no navigation map: run `sense` and `fuse` first";
+
 /// Keys the tick loop writes before every tick when a robot is attached, so trees may read them
 /// without a leaf writing them.
 pub const PROVIDED_KEYS: &[KeySpec] = &[

@@ -364,7 +364,7 @@ impl Leaf for Navigate {
         }
 
         let Some(map) = ctx.shared.nav_map() else {
-            ctx.say("no navigation map: run `sense` and `fuse` first");
+            ctx.say(super::NO_MAP);
             return self.finish(ctx, Status::Failure);
         };
         let horizon = if p.horizon > 0.0 { p.horizon } else { profile.sonar.max_range_m };
@@ -407,7 +407,7 @@ impl Leaf for Navigate {
             }
         }
         let Some((coarse, cost, what_stands, path)) = planned else {
-            ctx.say("no navigation map: run `sense` and `fuse` first");
+            ctx.say(super::NO_MAP);
             return self.finish(ctx, Status::Failure);
         };
         // Every command from here on is checked against the walkers ([`Guard`]).
