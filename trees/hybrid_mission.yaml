@@ -70,8 +70,8 @@ trees:
                             - action: calibrate
                             - check: "math::abs(facing_error_deg) <= facing_deg"
   # Stages 2 and 3 of a leg up to the calibration: dead reckoning with ANS until the estimate is
-  # in the leg's target zone (rule 3), then calibration at it — scanning wider, then backing off, when
-  # it is not where the estimate says.
+  # in the leg's target zone (rule 3), then calibration at it — scanning wider, then backing off,
+  # when it is not where the estimate says.
   to_the_landmark:
     sequence:
       - name: dead_reckoning

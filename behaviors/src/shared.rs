@@ -97,6 +97,12 @@ impl Shared {
         legs.get(self.leg.min(legs.len().checked_sub(1)?))
     }
 
+    /// The 1 σ of the pose estimate's position, metres: `localize`'s when it keeps one, else dead
+    /// reckoning's e · `distance_driven_m` (the profile's odometry error fraction).
+    pub fn position_sd(&self, profile: &sparta_drivers::Profile, distance_driven_m: f64) -> f64 {
+        self.position_sd_m.unwrap_or(profile.odometry.error_fraction * distance_driven_m.abs())
+    }
+
     /// The target zone of the leg under way (SPEC §5, ch. 6) for a pose estimate whose position
     /// is uncertain by `sd` metres (1 σ): the circle round `leg_pose` holding the robot with 95 %
     /// confidence, no larger than the room round it from which the leg's landmark can be

@@ -152,9 +152,8 @@ pub fn publish(mission: &mut Mission, robot: &mut dyn sparta_drivers::Robot, now
     if let (Some(k), Ok(o)) = (layout.key("leg_zone_m"), robot.drive().odometry()) {
         let profile = robot.profile();
         let shared = mission.shared();
-        let sd = shared.position_sd_m.unwrap_or(profile.odometry.error_fraction * o.distance_m.abs());
         let region = sparta_behaviors::hybrid::zone::CalibrationRegion::of_profile(profile);
-        if let Some(zone) = shared.leg_zone(&region, sd) {
+        if let Some(zone) = shared.leg_zone(&region, shared.position_sd(profile, o.distance_m)) {
             mission.blackboard_mut().set(k, Value::Float(zone.radius_m));
         }
     }

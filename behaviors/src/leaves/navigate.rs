@@ -427,10 +427,7 @@ impl Leaf for Navigate {
         let cut_off = path.is_none()
             || (!goal_free && end_reached)
             || path_length > DETOUR_FACTOR * to_goal + DETOUR_SLACK_M;
-        let sigma = match ctx.shared.position_sd_m {
-            Some(sd) => sd,
-            None => profile.odometry.error_fraction * odo.distance_m.abs(),
-        };
+        let sigma = ctx.shared.position_sd(&profile, odo.distance_m);
         if cut_off && p.zone_sigmas > 0.0 && to_goal <= p.zone_sigmas * sigma {
             ctx.bb.set(self.keys.blocked, Value::Bool(true));
             ctx.say(format!(
