@@ -82,8 +82,12 @@ fn adaptive_nav_reaches_the_dock_in_workspace_1_over_the_serial_link() {
 fn adaptive_nav_reaches_the_dock_in_l_corridor_while_the_turntable_dithers_between_chunks() {
     // On the wall clock the turntable turns while the ring is heard, chunk by chunk: each chunk
     // must be placed from the angle it was heard at (before, this seed wandered until the time
-    // limit, 9.8 m short).
-    let (out, board) = adaptive_nav_on_a_board(Path::new("worlds/l_corridor.yaml"), 0, 0.0, &[]);
+    // limit, 9.8 m short). Without the corridor's walker: on the wall clock, where the robot
+    // meets it depends on how the machine schedules the cycles, and once in a local run it
+    // walked into the robot (a bumper stop) — which says nothing of the chunks.
+    let world = without_walkers("worlds/l_corridor.yaml", "dither");
+    let (out, board) = adaptive_nav_on_a_board(&world, 0, 0.0, &[]);
+    let _ = std::fs::remove_file(&world);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{stderr}");
     assert_eq!(board.sim().stats().collisions, 0);
@@ -147,6 +151,20 @@ fn a_board_that_goes_silent_mid_run_stops_the_mission_within_5_s() {
     assert!(board.stats().drives_while_muted <= 4, "{:?}", board.stats());
     assert_eq!(board.stats().watchdog_stops, 1);
     assert_eq!(board.sim().speed(), 0.0);
+}
+
+/// `world` (from the repository's root) without its walkers, written where the board and
+/// `sparta robot` can both read it.
+fn without_walkers(world: &str, tag: &str) -> PathBuf {
+    let text = std::fs::read_to_string(repo(world)).unwrap();
+    let (from, to) = (text.find("moving_obstacles:"), text.find("landmarks:"));
+    let (Some(from), Some(to)) = (from, to) else { panic!("{world} has no walkers before its landmarks") };
+    assert!(from < to, "{world}: walkers listed after the landmarks: update this test");
+    let path = std::env::temp_dir().join(format!("sparta-robot-{tag}-{}.yaml", std::process::id()));
+    std::fs::write(&path, format!("{}{}", &text[..from], &text[to..])).unwrap();
+    let loaded = load_world(&path).unwrap();
+    assert!(loaded.world.moving_obstacles.is_empty(), "the walkers are gone");
+    path
 }
 
 /// workspace_1 with the robot starting 3 m from the dock, north of the unknown crate: a short
