@@ -80,11 +80,14 @@ fn adaptive_nav_reaches_the_dock_in_workspace_1_over_the_serial_link() {
 
 #[test]
 fn adaptive_nav_reaches_the_dock_in_l_corridor_while_the_turntable_dithers_between_chunks() {
-    // On the wall clock the turntable turns while the ring is heard, chunk by chunk: each chunk
-    // must be placed from the angle it was heard at (before, this seed wandered until the time
-    // limit, 9.8 m short). Without the corridor's walker: on the wall clock, where the robot
-    // meets it depends on how the machine schedules the cycles, and once in a local run it
-    // walked into the robot (a bumper stop) — which says nothing of the chunks.
+    // On the wall clock the turntable turns while the ring is heard, chunk by chunk, and the
+    // whole hardware path must still bring the robot down both legs to the dock. (Before chunks
+    // were placed from the angle each was heard at, this seed wandered until the time limit,
+    // 9.8 m short. That placement itself is checked exactly by `ans_leaves::a_ring_fired_in_
+    // groups_places_each_group_from_the_turntable_angle_read_before_it`: reading the angle once
+    // per scan fails that test, and no longer stops this run from docking.) Without the
+    // corridor's walker: on the wall clock, where the robot meets it depends on how the machine
+    // schedules the cycles, and once in a local run it walked into the robot (a bumper stop).
     let world = without_walkers("worlds/l_corridor.yaml", "dither");
     let (out, board) = adaptive_nav_on_a_board(&world, 0, 0.0, &[]);
     let _ = std::fs::remove_file(&world);
