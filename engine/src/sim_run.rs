@@ -114,9 +114,9 @@ impl std::fmt::Display for ContactReport {
 /// Publish the keys the tick loop provides, where the tree uses them.
 pub fn publish(mission: &mut Mission, robot: &mut dyn sparta_drivers::Robot, now: f64, cycle_s: f64) {
     let layout = mission.blackboard().layout().clone();
-    if let Some(k) = layout.key("robot_pose")
-        && let Ok(o) = robot.drive().odometry()
-    {
+    // One odometry reading serves every key (on a robot each reading is a round trip to the board).
+    let odometry = robot.drive().odometry().ok();
+    if let (Some(k), Some(o)) = (layout.key("robot_pose"), &odometry) {
         let p = mission.shared().pose(&o.pose);
         mission
             .blackboard_mut()
@@ -135,7 +135,7 @@ pub fn publish(mission: &mut Mission, robot: &mut dyn sparta_drivers::Robot, now
     }
     let goal = mission.shared().prior.as_ref().and_then(|p| p.goal());
     let leg = mission.shared().current_leg().map(|l| l.pose);
-    let estimate = robot.drive().odometry().ok().map(|o| mission.shared().pose(&o.pose));
+    let estimate = odometry.as_ref().map(|o| mission.shared().pose(&o.pose));
     for (pose_key, distance_key, pose) in
         [("goal_pose", "goal_distance_m", goal), ("leg_pose", "leg_distance_m", leg)]
     {
@@ -149,7 +149,7 @@ pub fn publish(mission: &mut Mission, robot: &mut dyn sparta_drivers::Robot, now
             mission.blackboard_mut().set(k, Value::Float(d));
         }
     }
-    if let (Some(k), Ok(o)) = (layout.key("leg_zone_m"), robot.drive().odometry()) {
+    if let (Some(k), Some(o)) = (layout.key("leg_zone_m"), &odometry) {
         let profile = robot.profile();
         let shared = mission.shared();
         let region = sparta_behaviors::hybrid::zone::CalibrationRegion::of_profile(profile);

@@ -156,28 +156,32 @@ fn a_board_that_goes_silent_mid_run_stops_the_mission_within_5_s() {
     assert_eq!(board.sim().speed(), 0.0);
 }
 
-/// `world` (from the repository's root) without its walkers, written where the board and
-/// `sparta robot` can both read it.
+/// `world` (from the repository's root) without its walkers, as a [`temp_world`].
 fn without_walkers(world: &str, tag: &str) -> PathBuf {
     let text = std::fs::read_to_string(repo(world)).unwrap();
     let (from, to) = (text.find("moving_obstacles:"), text.find("landmarks:"));
     let (Some(from), Some(to)) = (from, to) else { panic!("{world} has no walkers before its landmarks") };
     assert!(from < to, "{world}: walkers listed after the landmarks: update this test");
-    let path = std::env::temp_dir().join(format!("sparta-robot-{tag}-{}.yaml", std::process::id()));
-    std::fs::write(&path, format!("{}{}", &text[..from], &text[to..])).unwrap();
+    let path = temp_world(tag, &format!("{}{}", &text[..from], &text[to..]));
     let loaded = load_world(&path).unwrap();
     assert!(loaded.world.moving_obstacles.is_empty(), "the walkers are gone");
     path
 }
 
 /// workspace_1 with the robot starting 3 m from the dock, north of the unknown crate: a short
-/// mission, written where the board and `sparta robot` can both read it.
+/// mission, as a [`temp_world`].
 fn short_workspace(tag: &str) -> PathBuf {
     let text = std::fs::read_to_string(repo("worlds/workspace_1.yaml")).unwrap();
     let start = "start: { x: 1.0, y: 1.0, heading_deg: 0 }";
     assert!(text.contains(start), "workspace_1's start pose moved: update this test");
+    temp_world(tag, &text.replace(start, "start: { x: 6.0, y: 5.0, heading_deg: -15 }"))
+}
+
+/// Write the world `text` where the board and `sparta robot` can both read it (one file per
+/// test `tag` and process).
+fn temp_world(tag: &str, text: &str) -> PathBuf {
     let path = std::env::temp_dir().join(format!("sparta-robot-{tag}-{}.yaml", std::process::id()));
-    std::fs::write(&path, text.replace(start, "start: { x: 6.0, y: 5.0, heading_deg: -15 }")).unwrap();
+    std::fs::write(&path, text).unwrap();
     path
 }
 
