@@ -14,7 +14,8 @@
 //! [`Guard::spread`]·`d` nearer (tan 12.5° ≈ 0.22 m at 1 m on SPARTA). Without that, a walker
 //! at the edge of a rear beam, tracked on the beam's axis 0.3 m from where it walks, was let
 //! walk into a robot that stood aside too little. An unsafe command is replaced by the safe
-//! candidate nearest it; with none safe, by the one that keeps farthest from the walkers.
+//! candidate nearest it; with none safe, by the one that, kept up to the horizon, keeps farthest
+//! from the walkers (getting out of a walker's way takes longer than one cycle).
 
 use nalgebra::Isometry2;
 use sparta_drivers::geometry::{P2, V2};
@@ -65,6 +66,15 @@ pub struct Guard {
     pub spread: f64,
 }
 
+/// How a rollout ends.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Braking {
+    /// Braked to a stand after [`REACT_S`]: the next cycles decide again.
+    AfterReacting,
+    /// Never: the command kept up to [`HORIZON_S`] (an escape, once nothing is safe).
+    Never,
+}
+
 /// How a rollout went.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Rollout {
@@ -107,32 +117,42 @@ impl Guard {
         }
         let safe = self.safe_rollout(pose);
         let top = self.top_speed;
-        let candidates = SPEEDS
+        let candidates: Vec<(f64, f64)> = SPEEDS
             .iter()
             .map(|s| s.clamp(-top, top))
             .flat_map(|s| TURNS.iter().map(move |t| (s, t * self.max_omega)).chain([(s, omega)]))
-            .map(|(s, w)| ((s, w), self.rollout(pose, s, w)));
+            .collect();
         let mut nearest: Option<(f64, (f64, f64))> = None;
-        let mut farthest: Option<(f64, (f64, f64))> = None;
-        for (c, r) in candidates {
-            if safe(&r) {
+        for &c in &candidates {
+            if safe(&self.rollout(pose, c.0, c.1, Braking::AfterReacting)) {
                 let d = (c.0 - v).abs() + 0.2 * (c.1 - omega).abs();
                 if nearest.is_none_or(|(b, _)| d < b) {
                     nearest = Some((d, c));
                 }
             }
+        }
+        if let Some((_, c)) = nearest {
+            return c;
+        }
+        // None is safe: getting out of the way takes more than the next cycles, so each command
+        // is taken as kept up — braked after half a second, backing off at 0.3 m/s looked as
+        // good as driving out of the lane, and the robot swapped between the two while the
+        // walker came on.
+        let mut farthest: Option<(f64, (f64, f64))> = None;
+        for &c in &candidates {
+            let r = self.rollout(pose, c.0, c.1, Braking::Never);
             if r.static_ok && farthest.is_none_or(|(b, _)| r.walker_m > b) {
                 farthest = Some((r.walker_m, c));
             }
         }
-        nearest.or(farthest).map_or((0.0, 0.0), |(_, c)| c)
+        farthest.map_or((0.0, 0.0), |(_, c)| c)
     }
 
     /// Whether (`v`, `omega`) is safe for a robot at `pose` (module doc); any command is, while
     /// no walker is within [`RANGE_M`].
     pub fn safe(&self, pose: &Isometry2<f64>, v: f64, omega: f64) -> bool {
         !self.active(P2::from(pose.translation.vector))
-            || self.safe_rollout(pose)(&self.rollout(pose, v, omega))
+            || self.safe_rollout(pose)(&self.rollout(pose, v, omega, Braking::AfterReacting))
     }
 
     /// What a safe rollout from `pose` is: clear of what stands, and keeping [`Guard::keep`]
@@ -178,8 +198,9 @@ impl Guard {
         (d - 0.5 * g.resolution).max(0.0)
     }
 
-    /// Drive (`v`, `omega`) for [`REACT_S`], brake to a stand, hold to [`HORIZON_S`].
-    fn rollout(&self, pose: &Isometry2<f64>, v: f64, omega: f64) -> Rollout {
+    /// Drive (`v`, `omega`) for [`REACT_S`], brake to a stand, hold to [`HORIZON_S`] — or, with
+    /// [`Braking::Never`], drive it all the way to [`HORIZON_S`].
+    fn rollout(&self, pose: &Isometry2<f64>, v: f64, omega: f64, braking: Braking) -> Rollout {
         let (mut x, mut y, mut th) = (pose.translation.x, pose.translation.y, pose.rotation.angle());
         let spread = &self.spreads(P2::new(x, y));
         let start = self.clearance_at(P2::new(x, y));
@@ -191,7 +212,7 @@ impl Guard {
         let steps = (HORIZON_S / STEP_S).round() as usize;
         for n in 1..=steps {
             let t = n as f64 * STEP_S;
-            if t > REACT_S {
+            if t > REACT_S && braking == Braking::AfterReacting {
                 let slower = (speed.abs() - self.decel * STEP_S).max(0.0);
                 speed = slower.copysign(speed);
             }
@@ -256,7 +277,7 @@ mod tests {
         let start = pose(2.5, 3.0, 90.0);
         let (v, omega) = gd.filter(&start, 0.0, 0.0);
         assert_ne!((v, omega), (0.0, 0.0));
-        let r = gd.rollout(&start, v, omega);
+        let r = gd.rollout(&start, v, omega, Braking::AfterReacting);
         assert!(r.static_ok && r.walker_m >= 0.53, "{r:?} for ({v}, {omega})");
     }
 
@@ -267,9 +288,12 @@ mod tests {
         let w = [(P2::new(1.6, 3.0), V2::new(0.4, 0.0))];
         let gd = guard(&w, &f);
         let start = pose(2.5, 3.0, 0.0);
-        assert!(gd.rollout(&start, 0.15, 0.0).walker_m < 0.53, "the creep would be caught up");
+        assert!(
+            gd.rollout(&start, 0.15, 0.0, Braking::AfterReacting).walker_m < 0.53,
+            "the creep would be caught up"
+        );
         let (v, omega) = gd.filter(&start, 0.15, 0.0);
-        let r = gd.rollout(&start, v, omega);
+        let r = gd.rollout(&start, v, omega, Braking::AfterReacting);
         assert!(r.static_ok && r.walker_m >= 0.53, "{r:?} for ({v}, {omega})");
     }
 
@@ -287,8 +311,38 @@ mod tests {
         let unsure = Guard { spread: 12.5f64.to_radians().tan(), ..sure };
         let (v, omega) = unsure.filter(&start, 0.0, 0.0);
         assert_ne!((v, omega), (0.0, 0.0), "may pass within reach: the guard moves the robot");
-        let r = unsure.rollout(&start, v, omega);
+        let r = unsure.rollout(&start, v, omega, Braking::AfterReacting);
         assert!(r.static_ok && r.walker_m >= 0.53, "{r:?} for ({v}, {omega})");
+    }
+
+    #[test]
+    fn with_no_safe_way_the_escape_is_ranked_kept_up_not_braked() {
+        let f = floor();
+        // Crossing a lane diagonally (heading −35°), 0.25 m short of its line y = 3.1, as someone
+        // walks west along it 1.2 m off at 0.37 m/s, heard by a beam of half-angle 12.5°; the
+        // guard's top speed 0.5 m/s (cluttered_hall, hybrid seed 24). Nothing braked after half
+        // a second is safe. The pick is the command that, kept up, keeps farthest from the
+        // walker — ranked braked, the pick would keep 0.15 m less once kept up.
+        let w = [(P2::new(3.2, 3.1), V2::new(-0.37, 0.0))];
+        let gd = Guard { spread: 12.5f64.to_radians().tan(), top_speed: 0.5, ..guard(&w, &f) };
+        let start = pose(2.0, 2.85, -35.0);
+        let candidates: Vec<(f64, f64)> = SPEEDS
+            .iter()
+            .map(|s| s.clamp(-0.5, 0.5))
+            .flat_map(|s| TURNS.iter().map(move |t| (s, t * 1.57)))
+            .collect();
+        assert!(candidates.iter().all(|c| !gd.safe(&start, c.0, c.1)), "nothing is safe here");
+        let kept = |c: (f64, f64)| gd.rollout(&start, c.0, c.1, Braking::Never).walker_m;
+        let braked = |c: (f64, f64)| gd.rollout(&start, c.0, c.1, Braking::AfterReacting).walker_m;
+        let pick = gd.filter(&start, 0.0, 0.0);
+        assert!(candidates.iter().all(|&c| kept(pick) >= kept(c)), "{pick:?}");
+        let by_braking = candidates.iter().copied().max_by(|a, b| braked(*a).total_cmp(&braked(*b))).unwrap();
+        assert!(
+            kept(by_braking) < kept(pick) - 0.15,
+            "{by_braking:?}: {} against {}",
+            kept(by_braking),
+            kept(pick)
+        );
     }
 
     #[test]
@@ -300,7 +354,7 @@ mod tests {
         let gd = guard(&w, &f);
         let start = pose(0.55, 3.0, 180.0);
         let (v, omega) = gd.filter(&start, 0.0, 0.0);
-        assert!(gd.rollout(&start, v, omega).static_ok, "({v}, {omega})");
+        assert!(gd.rollout(&start, v, omega, Braking::AfterReacting).static_ok, "({v}, {omega})");
     }
 
     #[test]
@@ -311,12 +365,12 @@ mod tests {
         // margin already. Along the wall, or away from it, is clear of what stands ...
         let here = P2::new(0.45, 3.0);
         assert!((gd.clearance_at(here) - 0.35).abs() < 1e-9, "{}", gd.clearance_at(here));
-        assert!(gd.rollout(&pose(0.45, 3.0, 90.0), 0.15, 0.0).static_ok);
-        assert!(gd.rollout(&pose(0.45, 3.0, 60.0), 0.15, 0.0).static_ok);
+        assert!(gd.rollout(&pose(0.45, 3.0, 90.0), 0.15, 0.0, Braking::AfterReacting).static_ok);
+        assert!(gd.rollout(&pose(0.45, 3.0, 60.0), 0.15, 0.0, Braking::AfterReacting).static_ok);
         // ... but 10° towards it is not: 0.15 m/s for 0.5 s and braking comes 1.5 cm nearer,
         // inside the same 10 cm cell (a cell's distance alone would let it creep in, cycle by
         // cycle).
-        assert!(!gd.rollout(&pose(0.45, 3.0, 100.0), 0.15, 0.0).static_ok);
+        assert!(!gd.rollout(&pose(0.45, 3.0, 100.0), 0.15, 0.0, Braking::AfterReacting).static_ok);
         // Between cell centres the clearance is interpolated.
         assert!((gd.clearance_at(P2::new(0.42, 3.0)) - 0.32).abs() < 1e-9);
     }
