@@ -45,6 +45,8 @@ pub struct Shared {
     /// Recent echoes nothing settled explains (see [`Shared::movers`]), with the scan number
     /// that heard them.
     movers: Vec<(Heard, u64)>,
+    /// The lanes walkers were seen walking, for the whole mission.
+    pub lanes: crate::nav::lanes::Lanes,
 }
 
 /// A self-calibration: the landmark, what the camera saw, and the pose it gave.
@@ -230,6 +232,13 @@ impl Shared {
     pub fn new_movers(&self) -> impl Iterator<Item = &Heard> + '_ {
         let stamp = self.scans_fused;
         self.movers.iter().filter(move |(_, s)| *s == stamp).map(|(h, _)| h)
+    }
+
+    /// Remember the lanes of the walkers `tracker` follows ([`crate::nav::lanes::Lanes::learn`]),
+    /// as far along them as the prior map lets them go.
+    pub fn learn_lanes(&mut self, tracker: &crate::nav::movers::MoverTracker, now: f64) {
+        self.nav_map();
+        self.lanes.learn(tracker, now, self.nav.as_ref().map(|v| &v.prior));
     }
 
     /// Mark the cells within `radius` of each of `points` (where walkers are tracked) as walked

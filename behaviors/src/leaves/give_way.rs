@@ -4,7 +4,8 @@
 //! aside, and a docking axis can cross a walker's lane.
 //!
 //! Every cycle the leaf takes the echoes nothing settled explains (`sense` and `fuse` must run
-//! in the same cycle), tracks them, and asks the walker [`Guard`] whether standing still keeps
+//! in the same cycle), tracks them (a walker on a lane seen walked before is turned to walk
+//! along it, [`crate::nav::lanes`]), and asks the walker [`Guard`] whether standing still keeps
 //! every walker at the robot's radius + 0.15 m over the next 2 s. If it does, the leaf succeeds
 //! without commanding anything — in a `reactive_sequence`, the work after it goes on. If not, it
 //! drives the guard's nearest safe command (out of the lane, never nearer anything standing than
@@ -81,7 +82,10 @@ impl Leaf for GiveWay {
             self.scan = Some(stamp);
             self.tracker.update(ctx.now, ctx.shared.new_movers());
         }
-        let walkers = self.tracker.walkers(ctx.now);
+        let mut walkers = self.tracker.walkers(ctx.now);
+        // On a lane seen walked before, a walker walks along it ([`crate::nav::lanes`]).
+        ctx.shared.learn_lanes(&self.tracker, ctx.now);
+        ctx.shared.lanes.steer(&mut walkers);
         if walkers.is_empty() {
             return self.clear(ctx);
         }

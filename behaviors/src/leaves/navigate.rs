@@ -21,6 +21,15 @@
 //! that would not. The route it follows is kept while it stays free and within 25 % of the cost
 //! of a fresh plan, so it does not flip between two ways round.
 //!
+//! **The lanes people walk.** A walker followed along a straight line for 2 s leaves its lane in
+//! memory for the rest of the mission ([`crate::nav::lanes`]), and one tracked on it later is
+//! taken to walk along it (sonar's first headings of a walker swing 40–60°). Before its path
+//! goes into a remembered lane the robot looks both ways: while someone is coming along it, or
+//! part of it from which a walker could meet the robot inside is out of the sonar's hearing —
+//! beyond its range, or behind something standing that returns the beam's echo first (a drip
+//! stand in front of a ward's lane) — the robot waits outside, until it hears the lane clear,
+//! someone has just walked by going away, or 20 s have passed.
+//!
 //! **When dead reckoning puts the goal out of reach.** The goal is a pose in the world frame and
 //! the robot only knows its own pose by odometry (15–20 % of distance travelled on SPARTA, SPEC
 //! §5). When the robot has overshot in truth, the sensors show the goal wall *before* the
@@ -40,6 +49,7 @@ use crate::blackboard::{Key, Value, ValueType};
 use crate::fusion::Grid;
 use crate::leaf::{Args, Input, KeySpec, Leaf, LeafKind, LeafSpec, Literal, ParamDir, ParamSpec, TickCtx};
 use crate::nav::costmap::OCCUPIED;
+use crate::nav::lanes::crossing_ahead;
 use crate::nav::movers::MoverTracker;
 use crate::nav::{CostMap, Guard, lookahead_point, path_cost, plan, rest_of, steer};
 use crate::status::Status;
@@ -112,7 +122,9 @@ pub fn specs() -> Vec<LeafSpec> {
               get their lane avoided (passed on the right when met head-on) and room made for \
               them when near; a command that would let one within the robot's radius + 0.15 m \
               in the next 2 s (allowing that it may be anywhere across the beam that heard it) \
-              is swapped for the nearest that would not. Within `tolerance_m` it turns \
+              is swapped for the nearest that would not. It waits outside a lane it has seen walked \
+              while someone comes along it, or while it cannot hear far enough along it (up to \
+              20 s). Within `tolerance_m` it turns \
               to the goal heading and succeeds. A goal the sensors show cut off, within \
               `zone_sigmas` σ of the pose estimate's uncertainty, ends the drive there: success with \
               `goal_blocked`. Fails when no path opens for `patience_s`, without a map, or if the \
@@ -238,6 +250,10 @@ struct State {
     no_path_s: f64,
     /// The path followed last cycle (to the goal).
     path: Vec<P2>,
+    /// Seconds waited outside a walker's lane for it to be clear ([`wait_at_lane`]).
+    lane_wait_s: f64,
+    /// When a walker was last seen walking away from where the path enters a lane.
+    walked_by: Option<f64>,
 }
 
 struct Navigate {
@@ -377,9 +393,24 @@ impl Leaf for Navigate {
         // Within the horizon only, as for what is sensed: farther off, an echo arc is too wide to
         // say where across the way something walks, and it will be sensed again nearer.
         let near = |m: &P2| (m - here).norm() <= horizon;
-        let predicted: Vec<P2> =
-            self.tracker.predicted(ctx.now, PREDICT_S, PREDICT_STEP_S).into_iter().filter(near).collect();
-        let walkers = self.tracker.walkers(ctx.now);
+        let mut walkers = self.tracker.walkers(ctx.now);
+        // On a lane seen walked before, a walker walks along it ([`crate::nav::lanes`]), and is
+        // predicted to; any other by the tracker's filter.
+        ctx.shared.learn_lanes(&self.tracker, ctx.now);
+        let on_lane = ctx.shared.lanes.steer(&mut walkers);
+        let predicted: Vec<P2> = self
+            .tracker
+            .predicted(ctx.now, PREDICT_S, PREDICT_STEP_S)
+            .into_iter()
+            .zip(walkers.iter().zip(&on_lane))
+            .flat_map(|(ahead, (&(at, v), &on))| -> Vec<P2> {
+                if !on {
+                    return ahead;
+                }
+                (1..=ahead.len()).map(|k| at + v * (k as f64 * PREDICT_STEP_S)).collect()
+            })
+            .filter(near)
+            .collect();
         ctx.shared.mark_walked(walkers.iter().map(|(at, _)| *at), WALKED_RADIUS_M);
         let inflation = profile.drive.robot_radius_m + p.clearance;
         // The plan: beyond the horizon on what is known there — the prior and the obstacles found
@@ -454,6 +485,11 @@ impl Leaf for Navigate {
             Some(path) => {
                 self.state.no_path_s = 0.0;
                 self.state.path = path.clone();
+                if let Some(status) =
+                    wait_at_lane(self, ctx, &coarse, &path, &pose, odo.v_mps, &walkers, &profile, p.speed, dt)
+                {
+                    return status;
+                }
                 (path, goal_at, 0.5 * p.tolerance)
             }
             None => {
@@ -531,6 +567,78 @@ impl Leaf for Navigate {
             let _ = r.drive().stop();
         }
     }
+}
+
+/// A lane's band: this much beyond the robot's radius of a lane's line, the robot is in it
+/// (half a person's width and the walker guard's margin), metres.
+const LANE_BAND_M: f64 = 0.4;
+/// The longest the robot waits outside a lane for it to be clear, seconds. 10 s was too short
+/// in the clinic: the nurse, hidden behind a drip stand at the far end of the ward, came back
+/// just after the robot had given up waiting and gone in.
+const LANE_WAIT_S: f64 = 20.0;
+/// A walker seen walking away from where the path enters a lane this recently has just walked
+/// it, seconds: the part of the lane it came along is clear of it.
+const WALKED_BY_S: f64 = 3.0;
+/// A point of a lane counts as heard when no obstacle in the beam pointed at it is nearer than
+/// it by this much, metres (the walker's own echo, and the cells round it).
+const HEARD_MARGIN_M: f64 = 0.5;
+/// Slack on the time the robot takes through a lane, seconds (it slows for turns).
+const CROSSING_SLACK_S: f64 = 1.0;
+
+/// Look both ways before going into a walker's lane ([`crate::nav::lanes`]). When the path
+/// enters a remembered lane within the robot's stopping distance, and someone is coming along
+/// it, or a walker could meet the robot in it from where the robot cannot hear — beyond the
+/// sonar's range, or behind something that shadows the beam — the robot stands outside
+/// (`Some`: the command is sent) until the lane is heard clear, someone has just walked by
+/// going away, or [`LANE_WAIT_S`] has passed. `None`: go on.
+#[allow(clippy::too_many_arguments)]
+fn wait_at_lane(
+    leaf: &mut Navigate,
+    ctx: &mut TickCtx<'_>,
+    grid: &Grid,
+    path: &[P2],
+    pose: &Isometry2<f64>,
+    v_now: f64,
+    walkers: &[(P2, V2)],
+    profile: &sparta_drivers::Profile,
+    speed: f64,
+    dt: f64,
+) -> Option<Status> {
+    let here = P2::from(pose.translation.vector);
+    let band = profile.drive.robot_radius_m + LANE_BAND_M;
+    let lanes = &ctx.shared.lanes;
+    if lanes.lane_at(here, band).is_some() {
+        // In a lane already: get through it.
+        leaf.state.lane_wait_s = 0.0;
+        return None;
+    }
+    // Decide while the robot can still stop outside (a command holds for a cycle).
+    let look = v_now.abs() * dt.max(0.1) + v_now * v_now / (2.0 * profile.drive.max_decel_mps2) + 0.3;
+    // Where a walker (at V_obs at most) who would meet the robot in the lane is now.
+    let keep = profile.drive.robot_radius_m + crate::nav::guard::WALKER_KEEP_M;
+    let reach =
+        |inside: f64| profile.v_obs_mps * ((look + inside) / speed.max(0.1) + CROSSING_SLACK_S) + keep;
+    let crossing = crossing_ahead(lanes, path, band, look, reach)?;
+    if crossing.walked_away(walkers) {
+        leaf.state.walked_by = Some(ctx.now);
+    }
+    let coming = crossing.coming(walkers);
+    let walked_by = leaf.state.walked_by.is_some_and(|t| ctx.now - t <= WALKED_BY_S);
+    let sonar = &profile.sonar;
+    let unheard = crossing.unheard(grid, here, sonar.max_range_m, sonar.beam_half_angle, HEARD_MARGIN_M);
+    if !coming && (!unheard || walked_by) || leaf.state.lane_wait_s >= LANE_WAIT_S {
+        return None;
+    }
+    if leaf.state.lane_wait_s == 0.0 {
+        ctx.say(format!(
+            "waiting outside a walker's lane at ({:.2}, {:.2}): {}",
+            crossing.entry.x,
+            crossing.entry.y,
+            if coming { "someone is coming along it" } else { "it cannot hear far enough along it" }
+        ));
+    }
+    leaf.state.lane_wait_s += dt;
+    Some(command(leaf, ctx, 0.0, 0.0))
 }
 
 /// Whether a walker of `walkers` is within [`MOVER_CLOSE_M`] of `here`.

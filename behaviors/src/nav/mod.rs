@@ -4,6 +4,7 @@
 pub mod astar;
 pub mod costmap;
 pub mod guard;
+pub mod lanes;
 pub mod localize;
 pub mod movers;
 pub mod prior;

@@ -195,13 +195,14 @@ impl MoverTracker {
     }
 
     /// Where the confirmed moving tracks will be over the next `horizon` seconds, every `step`
-    /// seconds, from `now`.
-    pub fn predicted(&self, now: f64, horizon: f64, step: f64) -> Vec<P2> {
+    /// seconds, from `now`, by the α-β filter's velocity: one list per walker, in the order of
+    /// [`MoverTracker::walkers`].
+    pub fn predicted(&self, now: f64, horizon: f64, step: f64) -> Vec<Vec<P2>> {
         let n = (horizon / step.max(1e-3)).ceil() as usize;
         self.moving()
-            .flat_map(|t| {
+            .map(|t| {
                 let from = t.position + t.velocity * (now - t.last_seen);
-                (1..=n).map(move |k| from + t.velocity * (k as f64 * step))
+                (1..=n).map(|k| from + t.velocity * (k as f64 * step)).collect()
             })
             .collect()
     }
@@ -220,6 +221,29 @@ impl MoverTracker {
                     .or_else(|| t.fitted_since(now - 0.5 * HEADING_WINDOW_S).filter(agrees))
                     .unwrap_or(t.velocity);
                 (t.position + t.velocity * (now - t.last_seen), v)
+            })
+            .collect()
+    }
+
+    /// The moving tracks followed for at least `span` seconds (by their blobs of the last
+    /// [`HEADING_WINDOW_S`]) at a steady velocity: fitted over the window at `slowest` m/s or
+    /// more, agreeing with the α-β filter's, and with a heading known to within `heading_sd`
+    /// radians (one standard error of the fitted velocity across it, from how far the blobs
+    /// stray from the fitted walk). Where each is at `now`, and that velocity.
+    pub fn settled(&self, now: f64, span: f64, slowest: f64, heading_sd: f64) -> Vec<(P2, V2)> {
+        self.moving()
+            .filter(|t| t.history.last().zip(t.history.first()).is_some_and(|(l, f)| l.0 - f.0 >= span))
+            .filter_map(|t| {
+                let v = t.fitted_velocity().filter(|v| v.norm() >= slowest && v.dot(&t.velocity) > 0.0)?;
+                let n = t.history.len() as f64;
+                let t0 = t.history.iter().map(|h| h.0).sum::<f64>() / n;
+                let p0 = t.history.iter().map(|h| h.1.coords).sum::<V2>() / n;
+                let across = V2::new(-v.y, v.x) / v.norm();
+                let misfit: f64 =
+                    t.history.iter().map(|h| (h.1.coords - p0 - v * (h.0 - t0)).dot(&across).powi(2)).sum();
+                let spread: f64 = t.history.iter().map(|h| (h.0 - t0).powi(2)).sum();
+                let sd = (misfit / (n - 2.0).max(1.0) / spread).sqrt() / v.norm();
+                (sd <= heading_sd).then(|| (t.position + t.velocity * (now - t.last_seen), v))
             })
             .collect()
     }
@@ -381,13 +405,36 @@ mod tests {
         assert!(!tr.tracks[0].still, "its ranges grow while the robot stands");
         let v = tr.tracks[0].velocity;
         assert!((v.x - 0.4).abs() < 0.05 && v.y.abs() < 0.05, "{v:?}");
-        let ahead = tr.predicted(5.8, 1.0, 0.5);
+        let ahead = tr.predicted(5.8, 1.0, 0.5).concat();
         assert_eq!(ahead.len(), 2);
         assert!((ahead[1].x - (5.0 + 0.4 * 5.8 + 0.05 + 0.4)).abs() < 0.1, "{ahead:?}");
         let walkers = tr.walkers(5.8);
         assert_eq!(walkers.len(), 1);
         let (at, v) = walkers[0];
         assert!((at.y - 2.025).abs() < 0.05 && (v.x - 0.4).abs() < 0.02 && v.y.abs() < 0.02, "{walkers:?}");
+    }
+
+    #[test]
+    fn a_walker_followed_two_seconds_along_a_line_is_settled() {
+        // Walking +x at 0.4 m/s, 2 m from a standing robot, a blob every 0.2 s, alternately
+        // 0.1 m either side of the line (echoes from either side of the person).
+        let mut tr = MoverTracker::new();
+        let o = P2::origin();
+        let mut settled_at = None;
+        for k in 0..16 {
+            let t = k as f64 * 0.2;
+            let y = 2.0 + if k % 2 == 0 { 0.1 } else { -0.1 };
+            tr.update(t, &[toward(o, P2::new(1.0 + 0.4 * t, y))]);
+            let settled = tr.settled(t, 2.0, 0.2, 15f64.to_radians());
+            if settled_at.is_none() && !settled.is_empty() {
+                settled_at = Some((t, settled[0]));
+            }
+        }
+        let (t, (_, v)) = settled_at.expect("settled");
+        assert!((2.0..2.3).contains(&t), "after 2 s of blobs: {t}");
+        assert!((v - V2::new(0.4, 0.0)).norm() < 0.1, "{v:?}");
+        // Asked for a heading known to within 1°, the same walk is not settled.
+        assert!(tr.settled(3.0, 2.0, 0.2, 1f64.to_radians()).is_empty());
     }
 
     #[test]
