@@ -430,3 +430,26 @@ fn a_pallet_taken_for_a_walker_stands_again_once_heard_from_a_metre_apart() {
     let r = hybrid("worlds/untuned/workshop.yaml", 8);
     assert_eq!((r.outcome, r.collisions), ("success", 0), "{:?}", r.reason);
 }
+
+#[test]
+fn the_robot_waits_outside_the_nurses_lane_while_the_drip_stand_hides_her() {
+    // The clinic, seed 15 (odometry error 0.15): from C1 the way to G1 goes north of the drip
+    // stand into the nurse's lane, which the robot saw her walk on the first leg. The stand
+    // returns the echo of every beam pointed along the lane's east end, where she walks back
+    // west. Without the lane memory (eea5a37) the robot went in and met her there, tracking her
+    // first 1.7 m off; now it waits south of the lane (waiting turned off, it still docks here,
+    // but goes in blind).
+    let w = world("worlds/untuned/clinic.yaml");
+    let mut notes = vec![];
+    let r =
+        run(tree("trees/hybrid_mission.yaml"), w.world, w.profile, &RunOptions::new(15, 300.0), |m, _| {
+            notes.extend(m.trace().notes.iter().map(|(_, n)| n.clone()))
+        })
+        .unwrap();
+    assert_eq!((r.outcome, r.collisions), ("success", 0), "{:?}", r.reason);
+    assert!(
+        notes.iter().any(|n| n.starts_with("waiting outside a walker's lane")
+            && n.ends_with("cannot hear far enough along it")),
+        "it never waited: {notes:?}"
+    );
+}
