@@ -293,6 +293,17 @@ fn hybrid(world_rel: &str, seed: u64) -> RunReport {
         .unwrap()
 }
 
+/// `trees/hybrid_mission.yaml` in `w` with `seed`: the report, and every note the leaves said.
+fn hybrid_noting(w: LoadedWorld, seed: u64) -> (RunReport, Vec<String>) {
+    let mut notes = vec![];
+    let r =
+        run(tree("trees/hybrid_mission.yaml"), w.world, w.profile, &RunOptions::new(seed, 300.0), |m, _| {
+            notes.extend(m.trace().notes.iter().map(|(_, n)| n.clone()))
+        })
+        .unwrap();
+    (r, notes)
+}
+
 #[test]
 fn adaptive_nav_reaches_the_dock_in_workspace_1_without_contact() {
     for seed in 0..3 {
@@ -397,12 +408,7 @@ fn the_hybrid_mission_gives_way_to_the_walker_crossing_the_docking_axis() {
     // works near the axis: it steps aside, the docking starts afresh, and it still docks.
     let mut w = world("worlds/l_corridor.yaml");
     w.world.robot.odometry_error = Some(0.15);
-    let mut notes = vec![];
-    let r =
-        run(tree("trees/hybrid_mission.yaml"), w.world, w.profile, &RunOptions::new(13, 300.0), |m, _| {
-            notes.extend(m.trace().notes.iter().map(|(_, n)| n.clone()))
-        })
-        .unwrap();
+    let (r, notes) = hybrid_noting(w, 13);
     assert_eq!((r.outcome, r.collisions), ("success", 0), "{:?}", r.reason);
     assert!(notes.iter().any(|n| n.starts_with("giving way to someone walking by")), "it never gave way");
     let (e, h) = (r.final_position_error_m.unwrap(), r.final_heading_error_deg.unwrap());
@@ -439,13 +445,7 @@ fn the_robot_waits_outside_the_nurses_lane_while_the_drip_stand_hides_her() {
     // west. Without the lane memory (eea5a37) the robot went in and met her there, tracking her
     // first 1.7 m off; now it waits south of the lane (waiting turned off, it still docks here,
     // but goes in blind).
-    let w = world("worlds/untuned/clinic.yaml");
-    let mut notes = vec![];
-    let r =
-        run(tree("trees/hybrid_mission.yaml"), w.world, w.profile, &RunOptions::new(15, 300.0), |m, _| {
-            notes.extend(m.trace().notes.iter().map(|(_, n)| n.clone()))
-        })
-        .unwrap();
+    let (r, notes) = hybrid_noting(world("worlds/untuned/clinic.yaml"), 15);
     assert_eq!((r.outcome, r.collisions), ("success", 0), "{:?}", r.reason);
     assert!(
         notes.iter().any(|n| n.starts_with("waiting outside a walker's lane")

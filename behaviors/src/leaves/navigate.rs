@@ -624,9 +624,11 @@ fn wait_at_lane(
     }
     let coming = crossing.coming(walkers);
     let walked_by = leaf.state.walked_by.is_some_and(|t| ctx.now - t <= WALKED_BY_S);
+    // Whether the lane can be heard matters only while nobody comes nor has just walked by (the
+    // beams' cells are scanned for every point watched).
     let sonar = &profile.sonar;
-    let unheard = crossing.unheard(grid, here, sonar.max_range_m, sonar.beam_half_angle, HEARD_MARGIN_M);
-    if !coming && (!unheard || walked_by) || leaf.state.lane_wait_s >= LANE_WAIT_S {
+    let unheard = || crossing.unheard(grid, here, sonar.max_range_m, sonar.beam_half_angle, HEARD_MARGIN_M);
+    if leaf.state.lane_wait_s >= LANE_WAIT_S || !coming && (walked_by || !unheard()) {
         return None;
     }
     if leaf.state.lane_wait_s == 0.0 {

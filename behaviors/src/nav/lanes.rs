@@ -188,21 +188,24 @@ impl Crossing {
             .unwrap_or(self.entry)
     }
 
-    /// Whether `at` is on the lanes watched: within [`NEAR_M`] of a point of [`Crossing::watch`].
-    fn on_watch(&self, at: P2) -> bool {
-        self.watch.iter().any(|q| (q - at).norm() <= NEAR_M)
+    /// For a walker at `at` moving at `v` on the lanes watched (within [`NEAR_M`] of a point of
+    /// [`Crossing::watch`]): whether it is coming towards the stretch the robot would be in.
+    /// `None` off them.
+    fn comes(&self, at: P2, v: V2) -> Option<bool> {
+        let on_watch = self.watch.iter().any(|q| (q - at).norm() <= NEAR_M);
+        on_watch.then(|| v.dot(&(self.nearest_inside(at) - at)) > 0.0)
     }
 
     /// Whether one of `walkers` (position, velocity) on the lanes watched is coming towards the
     /// stretch the robot would be in.
     pub fn coming(&self, walkers: &[(P2, V2)]) -> bool {
-        walkers.iter().any(|&(at, v)| self.on_watch(at) && v.dot(&(self.nearest_inside(at) - at)) > 0.0)
+        walkers.iter().any(|&(at, v)| self.comes(at, v) == Some(true))
     }
 
     /// Whether one of `walkers` on the lanes watched is walking away from that stretch: it has
     /// just walked by, and the way it came is clear of it.
     pub fn walked_away(&self, walkers: &[(P2, V2)]) -> bool {
-        walkers.iter().any(|&(at, v)| self.on_watch(at) && v.dot(&(self.nearest_inside(at) - at)) <= 0.0)
+        walkers.iter().any(|&(at, v)| self.comes(at, v) == Some(false))
     }
 
     /// Whether some point of [`Crossing::watch`] cannot be heard from `from` ([`heard_from`]).

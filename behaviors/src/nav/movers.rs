@@ -74,6 +74,12 @@ impl Track {
     /// The velocity fitted to the blobs of [`Track::history`] from mission time `from` on (at
     /// least 3 of them).
     pub fn fitted_since(&self, from: f64) -> Option<V2> {
+        self.fit_since(from).map(|f| f.velocity)
+    }
+
+    /// The least-squares walk through the blobs of [`Track::history`] from mission time `from`
+    /// on (at least 3 of them, spread in time).
+    fn fit_since(&self, from: f64) -> Option<WalkFit<'_>> {
         let recent: Vec<&(f64, P2)> = self.history.iter().filter(|h| h.0 >= from).collect();
         let n = recent.len() as f64;
         if n < 3.0 {
@@ -82,7 +88,37 @@ impl Track {
         let t0 = recent.iter().map(|h| h.0).sum::<f64>() / n;
         let p0 = recent.iter().map(|h| h.1.coords).sum::<V2>() / n;
         let var: f64 = recent.iter().map(|h| (h.0 - t0).powi(2)).sum();
-        (var > 1e-9).then(|| recent.iter().map(|h| (h.1.coords - p0) * (h.0 - t0)).sum::<V2>() / var)
+        (var > 1e-9).then(|| {
+            let velocity = recent.iter().map(|h| (h.1.coords - p0) * (h.0 - t0)).sum::<V2>() / var;
+            WalkFit { blobs: recent, t0, p0, var, velocity }
+        })
+    }
+}
+
+/// A walk at constant velocity fitted to a track's blobs by least squares ([`Track::fit_since`]).
+struct WalkFit<'a> {
+    blobs: Vec<&'a (f64, P2)>,
+    /// Mean time and position of the blobs.
+    t0: f64,
+    p0: V2,
+    /// Σ (t − t0)².
+    var: f64,
+    velocity: V2,
+}
+
+impl WalkFit<'_> {
+    /// One standard error of the fitted heading, radians: the blobs' scatter across the fitted
+    /// walk, over the spread of their times, over the speed.
+    fn heading_sd(&self) -> f64 {
+        let v = self.velocity;
+        let n = self.blobs.len() as f64;
+        let across = V2::new(-v.y, v.x) / v.norm();
+        let misfit: f64 = self
+            .blobs
+            .iter()
+            .map(|h| (h.1.coords - self.p0 - v * (h.0 - self.t0)).dot(&across).powi(2))
+            .sum();
+        (misfit / (n - 2.0).max(1.0) / self.var).sqrt() / v.norm()
     }
 }
 
@@ -234,16 +270,11 @@ impl MoverTracker {
         self.moving()
             .filter(|t| t.history.last().zip(t.history.first()).is_some_and(|(l, f)| l.0 - f.0 >= span))
             .filter_map(|t| {
-                let v = t.fitted_velocity().filter(|v| v.norm() >= slowest && v.dot(&t.velocity) > 0.0)?;
-                let n = t.history.len() as f64;
-                let t0 = t.history.iter().map(|h| h.0).sum::<f64>() / n;
-                let p0 = t.history.iter().map(|h| h.1.coords).sum::<V2>() / n;
-                let across = V2::new(-v.y, v.x) / v.norm();
-                let misfit: f64 =
-                    t.history.iter().map(|h| (h.1.coords - p0 - v * (h.0 - t0)).dot(&across).powi(2)).sum();
-                let spread: f64 = t.history.iter().map(|h| (h.0 - t0).powi(2)).sum();
-                let sd = (misfit / (n - 2.0).max(1.0) / spread).sqrt() / v.norm();
-                (sd <= heading_sd).then(|| (t.position + t.velocity * (now - t.last_seen), v))
+                let fit = t
+                    .fit_since(f64::NEG_INFINITY)
+                    .filter(|f| f.velocity.norm() >= slowest && f.velocity.dot(&t.velocity) > 0.0)?;
+                (fit.heading_sd() <= heading_sd)
+                    .then(|| (t.position + t.velocity * (now - t.last_seen), fit.velocity))
             })
             .collect()
     }
