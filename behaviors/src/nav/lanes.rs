@@ -399,7 +399,6 @@ mod tests {
             "just behind it: within the margin"
         );
         assert!(!heard_from(&map, from, P2::new(4.0, 6.5), 3.4, half, 0.5), "beyond the sonar's range");
-        let lanes = lanes_along_x();
         let c = Crossing {
             entry_m: 0.0,
             entry: from,
@@ -410,6 +409,5 @@ mod tests {
         assert!(!c.unheard(&map, from, 3.4, half, 0.5));
         let hidden = Crossing { watch: vec![P2::new(6.3, 4.5), P2::new(7.0, 3.2)], ..c };
         assert!(hidden.unheard(&map, from, 3.4, half, 0.5));
-        drop(lanes);
     }
 }
