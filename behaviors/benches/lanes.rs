@@ -3,9 +3,9 @@
 //! 0.05 m cells (what `fuse` builds by default) with the ward's bed bays and the drip stand, the
 //! nurse's lane remembered along y = 4 from x = 1.5 to 16.5 (points 0.5 m apart), the robot at
 //! (10.6, 2.8) just south of it on its way to the east wall. `crossing_ahead` finds the stretch of
-//! path in the lane and the points to watch; `unheard` scans, for each watched point, the cells
-//! within its range (keeping those in the beam pointed at it) until one is shadowed — the cost
-//! `navigate` pays per cycle while a crossing is ahead and no one is coming.
+//! path in the lane and the points to watch; `unheard` gathers the obstacles within the sonar's
+//! range once and tests every watched point's beam against them — the cost `navigate` pays per
+//! cycle while a crossing is ahead and no one is coming.
 
 use std::hint::black_box;
 
@@ -49,18 +49,24 @@ fn bench(c: &mut Criterion) {
     group.bench_function("crossing_ahead", |b| {
         b.iter(|| crossing_ahead(black_box(&lanes), black_box(&path), band, look, reach))
     });
-    // The drip stand shadows a watched point: the scan stops there.
-    group.bench_function("unheard/shadowed", |b| {
+    // Some watched point is beyond the sonar's range: unheard without looking at the map.
+    assert!(crossing.watch.iter().any(|q| (q - path[0]).norm() > range));
+    group.bench_function("unheard/one_beyond_range", |b| {
         b.iter(|| crossing.unheard(black_box(&map), black_box(path[0]), range, half_angle, margin))
     });
-    // The worst case: every watched point within range and heard (open floor), so every point's
-    // beam is scanned in full.
+    // Only the watched points within range: the obstacles within range are gathered, and the
+    // drip stand shadows one of the points.
+    let mut near = crossing.clone();
+    near.watch.retain(|q| (q - path[0]).norm() <= range);
+    assert!(near.unheard(&map, path[0], range, half_angle, margin), "the drip stand hides one");
+    group.bench_function(format!("unheard/{}_in_range_one_shadowed", near.watch.len()), |b| {
+        b.iter(|| near.unheard(black_box(&map), black_box(path[0]), range, half_angle, margin))
+    });
+    // The same points on open floor: every one heard, each tested against every obstacle.
     let open = Grid::covering(P2::new(0.0, 0.0), P2::new(18.0, 8.0), RES, 0.0);
-    let mut heard = crossing.clone();
-    heard.watch.retain(|q| (q - path[0]).norm() <= range);
-    assert!(!heard.unheard(&open, path[0], range, half_angle, margin));
-    group.bench_function(format!("unheard/all_{}_heard", heard.watch.len()), |b| {
-        b.iter(|| heard.unheard(black_box(&open), black_box(path[0]), range, half_angle, margin))
+    assert!(!near.unheard(&open, path[0], range, half_angle, margin));
+    group.bench_function(format!("unheard/{}_in_range_all_heard", near.watch.len()), |b| {
+        b.iter(|| near.unheard(black_box(&open), black_box(path[0]), range, half_angle, margin))
     });
     group.finish();
 }

@@ -209,8 +209,14 @@ impl Crossing {
     }
 
     /// Whether some point of [`Crossing::watch`] cannot be heard from `from` ([`heard_from`]).
+    /// The obstacles within `range` are gathered once for all the points.
     pub fn unheard(&self, map: &Grid, from: P2, range: f64, half_angle: f64, margin: f64) -> bool {
-        self.watch.iter().any(|q| !heard_from(map, from, *q, range, half_angle, margin))
+        // A point beyond range is unheard whatever stands: no need to gather the obstacles.
+        if self.watch.iter().any(|q| (q - from).norm() > range) {
+            return true;
+        }
+        let obstacles = obstacles_within(map, from, range);
+        self.watch.iter().any(|q| !heard_among(&obstacles, from, *q, range, half_angle, margin))
     }
 }
 
@@ -219,6 +225,20 @@ impl Crossing {
 /// nearer than `to` by `margin` — a sonar reports the nearest echo in its cone, so a drip stand
 /// in front of a lane hides whoever walks it behind.
 pub fn heard_from(map: &Grid, from: P2, to: P2, range: f64, half_angle: f64, margin: f64) -> bool {
+    heard_among(&obstacles_within(map, from, range), from, to, range, half_angle, margin)
+}
+
+/// The cells of `map` at least [`OCCUPIED`] within `radius` of `from`, as offsets from it.
+fn obstacles_within(map: &Grid, from: P2, radius: f64) -> Vec<V2> {
+    map.cells_within(from, radius)
+        .filter(|&k| map.cells[k] >= OCCUPIED)
+        .map(|k| map.center(k % map.width, k / map.width) - from)
+        .collect()
+}
+
+/// [`heard_from`] against `obstacles`, offsets from `from` of every obstacle within `range`
+/// ([`obstacles_within`]).
+fn heard_among(obstacles: &[V2], from: P2, to: P2, range: f64, half_angle: f64, margin: f64) -> bool {
     let d = (to - from).norm();
     if d > range {
         return false;
@@ -228,13 +248,9 @@ pub fn heard_from(map: &Grid, from: P2, to: P2, range: f64, half_angle: f64, mar
     }
     let u = (to - from) / d;
     let cos = half_angle.cos();
-    map.cells_within(from, d - margin).all(|k| {
-        if map.cells[k] < OCCUPIED {
-            return true;
-        }
-        let c = map.center(k % map.width, k / map.width) - from;
+    obstacles.iter().all(|c| {
         let n = c.norm();
-        n < 1e-9 || c.dot(&u) / n < cos
+        n > d - margin || n < 1e-9 || c.dot(&u) / n < cos
     })
 }
 
