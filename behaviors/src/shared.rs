@@ -234,11 +234,20 @@ impl Shared {
         self.movers.iter().filter(move |(_, s)| *s == stamp).map(|(h, _)| h)
     }
 
-    /// Remember the lanes of the walkers `tracker` follows ([`crate::nav::lanes::Lanes::learn`]),
-    /// as far along them as the prior map lets them go.
-    pub fn learn_lanes(&mut self, tracker: &crate::nav::movers::MoverTracker, now: f64) {
+    /// The walkers `tracker` follows at mission time `now` (position, velocity), those on a lane
+    /// seen walked before turned to walk along it, and which were ([`crate::nav::lanes`]). First
+    /// the lanes of the walkers it has followed long enough are remembered
+    /// ([`crate::nav::lanes::Lanes::learn`]), as far along them as the prior map lets them go.
+    pub fn walkers_on_lanes(
+        &mut self,
+        tracker: &crate::nav::movers::MoverTracker,
+        now: f64,
+    ) -> (Vec<(P2, V2)>, Vec<bool>) {
         self.nav_map();
         self.lanes.learn(tracker, now, self.nav.as_ref().map(|v| &v.prior));
+        let mut walkers = tracker.walkers(now);
+        let on_lane = self.lanes.steer(&mut walkers);
+        (walkers, on_lane)
     }
 
     /// Mark the cells within `radius` of each of `points` (where walkers are tracked) as walked

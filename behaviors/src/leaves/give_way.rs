@@ -82,10 +82,8 @@ impl Leaf for GiveWay {
             self.scan = Some(stamp);
             self.tracker.update(ctx.now, ctx.shared.new_movers());
         }
-        let mut walkers = self.tracker.walkers(ctx.now);
         // On a lane seen walked before, a walker walks along it ([`crate::nav::lanes`]).
-        ctx.shared.learn_lanes(&self.tracker, ctx.now);
-        ctx.shared.lanes.steer(&mut walkers);
+        let (walkers, _) = ctx.shared.walkers_on_lanes(&self.tracker, ctx.now);
         if walkers.is_empty() {
             return self.clear(ctx);
         }

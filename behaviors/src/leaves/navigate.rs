@@ -393,11 +393,9 @@ impl Leaf for Navigate {
         // Within the horizon only, as for what is sensed: farther off, an echo arc is too wide to
         // say where across the way something walks, and it will be sensed again nearer.
         let near = |m: &P2| (m - here).norm() <= horizon;
-        let mut walkers = self.tracker.walkers(ctx.now);
         // On a lane seen walked before, a walker walks along it ([`crate::nav::lanes`]), and is
         // predicted to; any other by the tracker's filter.
-        ctx.shared.learn_lanes(&self.tracker, ctx.now);
-        let on_lane = ctx.shared.lanes.steer(&mut walkers);
+        let (walkers, on_lane) = ctx.shared.walkers_on_lanes(&self.tracker, ctx.now);
         let predicted: Vec<P2> = self
             .tracker
             .predicted(ctx.now, PREDICT_S, PREDICT_STEP_S)
