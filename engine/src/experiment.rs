@@ -309,6 +309,8 @@ pub struct Summary {
     pub name: &'static str,
     pub runs: usize,
     pub successes: usize,
+    /// The true success rate with 95 % confidence (Wilson), fractions.
+    pub success_ci95: Option<[f64; 2]>,
     /// Runs that ended short of a goal the sensors showed cut off.
     pub goal_blocked: usize,
     /// Runs with at least one contact.
@@ -372,6 +374,27 @@ pub(crate) fn median(mut values: Vec<f64>) -> Option<f64> {
     }
 }
 
+/// The Wilson score interval holding the true success rate with 95 % confidence, after
+/// `successes` of `runs` (fractions; `None` without runs). Unlike the plain p ± 1.96·σ it
+/// stays within [0, 1] and does not shrink to nothing at 20 of 20: a mission that succeeded
+/// every time in 20 runs may still fail up to 16 % of the time.
+pub(crate) fn success_ci95(successes: usize, runs: usize) -> Option<[f64; 2]> {
+    if runs == 0 {
+        return None;
+    }
+    const Z: f64 = 1.959_963_984_540_054;
+    let (n, p) = (runs as f64, successes.min(runs) as f64 / runs as f64);
+    let z2 = Z * Z;
+    let centre = (p + z2 / (2.0 * n)) / (1.0 + z2 / n);
+    let half = Z * (p * (1.0 - p) / n + z2 / (4.0 * n * n)).sqrt() / (1.0 + z2 / n);
+    Some([(centre - half).max(0.0), (centre + half).min(1.0)])
+}
+
+/// The success rate's 95 % interval as percentages for the tables ("84–100 %"), "-" without runs.
+pub(crate) fn percent_range(ci: Option<[f64; 2]>) -> String {
+    ci.map_or_else(|| "-".to_owned(), |[lo, hi]| format!("{:.0}–{:.0} %", 100.0 * lo, 100.0 * hi))
+}
+
 /// Summarize each strategy's trials (the strategies that have any, in [`Strategy::ALL`] order);
 /// `top_speed_mps` is the reference of the speed ratio.
 pub fn summarize(trials: &[Trial], top_speed_mps: f64) -> Vec<Summary> {
@@ -393,6 +416,7 @@ fn summarize_runs(name: &'static str, runs: &[&RunReport], top_speed_mps: f64) -
         name,
         runs: runs.len(),
         successes: count(|r| r.outcome == "success"),
+        success_ci95: success_ci95(count(|r| r.outcome == "success"), runs.len()),
         goal_blocked: count(|r| r.goal_blocked == Some(true)),
         contact_runs: count(|r| r.collisions > 0),
         contacts: runs.iter().map(|r| u64::from(r.collisions)).sum(),
@@ -442,6 +466,7 @@ pub fn table(summaries: &[Summary]) -> String {
         "strategy",
         "runs",
         "success",
+        "95% CI",
         "blocked",
         "contact runs",
         "contacts",
@@ -460,6 +485,7 @@ pub fn table(summaries: &[Summary]) -> String {
             s.name.to_owned(),
             s.runs.to_string(),
             s.successes.to_string(),
+            percent_range(s.success_ci95),
             s.goal_blocked.to_string(),
             s.contact_runs.to_string(),
             s.contacts.to_string(),
@@ -473,7 +499,7 @@ pub fn table(summaries: &[Summary]) -> String {
             fixed(s.max_pose_error_m, 2),
         ]
     }));
-    aligned(&rows, "lrrrrrrrrrrrrr")
+    aligned(&rows, "lrrrrrrrrrrrrrr")
 }
 
 /// The runs that did not succeed, one line each (strategy, seed, outcome, reason, and what a
@@ -773,6 +799,22 @@ fn time_panel(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_success_interval_is_wilsons_by_hand() {
+        // 20 of 20, z = 1.96: centre (1 + z²/40) / (1 + z²/20) = 0.9194, half-width
+        // z·√(z²/1600) / (1 + z²/20) = 0.0806: 83.9–100 %.
+        let close = |ci: Option<[f64; 2]>, want: [f64; 2]| {
+            ci.is_some_and(|[lo, hi]| (lo - want[0]).abs() < 5e-4 && (hi - want[1]).abs() < 5e-4)
+        };
+        assert!(close(success_ci95(20, 20), [0.8389, 1.0]), "{:?}", success_ci95(20, 20));
+        // 18 of 20: centre 0.8355, half-width z·√(0.09/20 + z²/1600) / 1.1921 = 0.1366.
+        assert!(close(success_ci95(18, 20), [0.6990, 0.9721]), "{:?}", success_ci95(18, 20));
+        assert!(close(success_ci95(0, 20), [0.0, 0.1611]), "{:?}", success_ci95(0, 20));
+        assert_eq!(success_ci95(0, 0), None);
+        assert_eq!(percent_range(success_ci95(20, 20)), "84–100 %");
+        assert_eq!(percent_range(None), "-");
+    }
 
     #[test]
     fn median_of_odd_even_and_no_values() {

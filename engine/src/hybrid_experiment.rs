@@ -101,6 +101,8 @@ pub struct RunRow {
 pub struct Summary {
     pub runs: usize,
     pub successes: usize,
+    /// The true success rate with 95 % confidence (Wilson), fractions.
+    pub success_ci95: Option<[f64; 2]>,
     /// Runs with at least one contact, and contact events over all runs.
     pub contact_runs: usize,
     pub contacts: u64,
@@ -135,9 +137,11 @@ pub fn summarize(trials: &[Trial]) -> Summary {
     let worst = |v: Vec<f64>| v.into_iter().max_by(f64::total_cmp);
     let position = |r: &RunReport| r.final_position_error_m;
     let heading = |r: &RunReport| r.final_heading_error_deg.map(f64::abs);
+    let successes = reports.iter().filter(|r| r.outcome == "success").count();
     Summary {
         runs: reports.len(),
-        successes: reports.iter().filter(|r| r.outcome == "success").count(),
+        successes,
+        success_ci95: crate::experiment::success_ci95(successes, reports.len()),
         contact_runs: reports.iter().filter(|r| r.collisions > 0).count(),
         contacts: reports.iter().map(|r| u64::from(r.collisions)).sum(),
         median_calibrations: median(reports.iter().map(|r| f64::from(r.calibrations)).collect()),
@@ -173,6 +177,7 @@ pub fn table(world: &str, s: &Summary) -> String {
         "world",
         "runs",
         "success",
+        "95% CI",
         "contact runs",
         "contacts",
         "med calib",
@@ -186,6 +191,7 @@ pub fn table(world: &str, s: &Summary) -> String {
         world.to_owned(),
         s.runs.to_string(),
         s.successes.to_string(),
+        crate::experiment::percent_range(s.success_ci95),
         s.contact_runs.to_string(),
         s.contacts.to_string(),
         fixed(s.median_calibrations, 1),
@@ -195,7 +201,7 @@ pub fn table(world: &str, s: &Summary) -> String {
         fixed(s.median_final_heading_error_deg, 2),
         fixed(s.max_final_heading_error_deg, 2),
     ];
-    aligned(&[header.iter().map(|h| (*h).to_owned()).collect(), row], "lrrrrrrrrrr")
+    aligned(&[header.iter().map(|h| (*h).to_owned()).collect(), row], "lrrrrrrrrrrr")
 }
 
 /// A leg of the planned mission in fig. 6.1: straight from `from` to the pose on `landmark`'s
@@ -375,6 +381,10 @@ mod tests {
         assert_eq!(s.failures[0].seed, 2);
         let text = table("w", &s);
         assert!(text.lines().nth(1).is_some_and(|l| l.starts_with("w ") && l.contains("50.0")), "{text}");
+        // 2 of 3: Wilson's 95 % interval is 20.8–93.9 %.
+        let [lo, hi] = s.success_ci95.unwrap();
+        assert!((lo - 0.2077).abs() < 5e-4 && (hi - 0.9385).abs() < 5e-4, "{lo} {hi}");
+        assert!(text.contains("21–94 %"), "{text}");
     }
 
     #[test]
