@@ -48,6 +48,10 @@ fn three_strategies_on_two_seeds_with_plots() {
         assert!(count("successes") <= 2 && count("goal_blocked") <= 2 && count("contact_runs") <= 2, "{s}");
         assert!(count("contacts") >= count("contact_runs"), "{s}");
         assert_eq!(s["failures"].as_array().unwrap().len() as u64, 2 - count("successes"), "{s}");
+        let ci: Vec<f64> =
+            s["success_ci95"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+        let rate = count("successes") as f64 / 2.0;
+        assert!(0.0 <= ci[0] && ci[0] <= rate && rate <= ci[1] && ci[1] <= 1.0, "{s}");
         let (min, med) = (num("min_clearance_m"), num("median_min_clearance_m"));
         assert!(0.0 <= min && min <= med && med < 10.0, "{s}");
         assert!((0.0..=1.0).contains(&num("median_speed_ratio")), "{s}");

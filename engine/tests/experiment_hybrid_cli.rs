@@ -32,6 +32,9 @@ fn one_seed_on_the_l_corridor_docks_via_l1_and_draws_fig_6_1() {
         (s["runs"].as_u64(), s["successes"].as_u64(), s["contacts"].as_u64()),
         (Some(1), Some(1), Some(0))
     );
+    // 1 of 1: Wilson's 95 % interval for the true success rate is 20.7–100 %.
+    let ci: Vec<f64> = s["success_ci95"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    assert!((ci[0] - 0.2065).abs() < 5e-4 && ci[1] == 1.0, "{s}");
     let run = &v["runs"][0];
     assert_eq!(run["seed"], 1);
     assert!(run["calibrations"].as_u64().unwrap() >= 4, "L1, then L2 near its axis and at the dock: {run}");
@@ -39,6 +42,7 @@ fn one_seed_on_the_l_corridor_docks_via_l1_and_draws_fig_6_1() {
     assert!(run["final_heading_error_deg"].as_f64().unwrap().abs() < 1.0, "{run}");
     // The table and the planned legs for people, on stderr.
     assert!(err.contains("med err cm") && err.lines().any(|l| l.starts_with("l_corridor ")), "{err}");
+    assert!(err.contains("21–100 %"), "the interval in the table: {err}");
     assert!(err.contains("  1  L1") && err.contains("  2  L2"), "the legs go via L1: {err}");
     let png = std::fs::read(plot.join("hybrid_plan.png")).expect("fig. 6.1 drawn");
     assert!(png.len() > 1000 && png.starts_with(b"\x89PNG"));
