@@ -49,10 +49,39 @@ fn random_frame(rng: &mut ChaCha8Rng) -> Frame {
     }
 }
 
+const FRAMES: usize = 1_200_000;
+
+/// What one pass of the fuzz stream did.
+struct Pass {
+    /// Heap blocks allocated in the process while the decoder ran.
+    allocated: u64,
+    intact_sent: u64,
+    intact_read: u64,
+    handed_on: u64,
+    decoder: FrameDecoder,
+}
+
 #[test]
 fn a_million_random_and_mutated_frames_neither_panic_nor_allocate() {
-    const FRAMES: usize = 1_200_000;
     let _profiler = dhat::Profiler::builder().testing().build();
+    let pass = fuzz();
+    // The heap counts are the whole process's, and the test harness may still be allocating on
+    // its own thread as this one starts (4 blocks once, on a loaded 2-core CI machine). The
+    // decoder is deterministic, so whatever it allocates it allocates again on the same stream:
+    // a first pass that saw allocations is run again, and the second must see none.
+    let allocated = if pass.allocated == 0 { 0 } else { fuzz().allocated };
+    assert_eq!(allocated, 0, "the decoder allocated ({} blocks in the first pass)", pass.allocated);
+    let Pass { intact_sent, intact_read, handed_on, decoder, .. } = pass;
+    assert_eq!(intact_read, intact_sent, "an intact frame after a delimiter was not read back");
+    let stats = decoder.stats();
+    assert_eq!(stats.good, handed_on);
+    assert!(stats.dropped() > FRAMES as u64 / 2, "most mutated frames are caught: {stats:?}");
+    assert!(stats.unknown_type > 10_000 && stats.bad_length > 10_000, "{stats:?}");
+    eprintln!("{FRAMES} frames: {intact_sent} intact, {stats:?}");
+}
+
+/// The fuzz stream (the same every pass) through a fresh decoder.
+fn fuzz() -> Pass {
     let mut rng = ChaCha8Rng::seed_from_u64(2026);
     let mut decoder = FrameDecoder::new();
     let before = dhat::HeapStats::get();
@@ -134,11 +163,5 @@ fn a_million_random_and_mutated_frames_neither_panic_nor_allocate() {
         }
     }
     let after = dhat::HeapStats::get();
-    assert_eq!(after.total_blocks, before.total_blocks, "the decoder allocated");
-    assert_eq!(intact_read, intact_sent, "an intact frame after a delimiter was not read back");
-    let stats = decoder.stats();
-    assert_eq!(stats.good, handed_on);
-    assert!(stats.dropped() > FRAMES as u64 / 2, "most mutated frames are caught: {stats:?}");
-    assert!(stats.unknown_type > 10_000 && stats.bad_length > 10_000, "{stats:?}");
-    eprintln!("{FRAMES} frames: {intact_sent} intact, {stats:?}");
+    Pass { allocated: after.total_blocks - before.total_blocks, intact_sent, intact_read, handed_on, decoder }
 }
