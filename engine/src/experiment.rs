@@ -412,11 +412,12 @@ pub fn summarize(trials: &[Trial], top_speed_mps: f64) -> Vec<Summary> {
 fn summarize_runs(name: &'static str, runs: &[&RunReport], top_speed_mps: f64) -> Summary {
     let each = |f: fn(&RunReport) -> f64| median(runs.iter().map(|r| f(r)).collect());
     let count = |f: fn(&RunReport) -> bool| runs.iter().filter(|r| f(r)).count();
+    let successes = count(|r| r.outcome == "success");
     Summary {
         name,
         runs: runs.len(),
-        successes: count(|r| r.outcome == "success"),
-        success_ci95: success_ci95(count(|r| r.outcome == "success"), runs.len()),
+        successes,
+        success_ci95: success_ci95(successes, runs.len()),
         goal_blocked: count(|r| r.goal_blocked == Some(true)),
         contact_runs: count(|r| r.collisions > 0),
         contacts: runs.iter().map(|r| u64::from(r.collisions)).sum(),
