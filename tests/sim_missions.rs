@@ -326,6 +326,10 @@ fn adaptive_nav_crosses_the_cluttered_hall_with_people_walking() {
     let r = adaptive("worlds/cluttered_hall.yaml", 1, vec![]);
     assert_eq!((r.outcome, r.collisions), ("success", 0), "{:?}", r.reason);
     assert!(r.final_position_error_m.unwrap() < 0.3);
+    // The people it passed were tracked, and mostly walking the way they walk (37° median on
+    // this seed: sonar's headings for a walker just found swing).
+    let h = r.walker_heading_error.expect("walkers compared with the truth");
+    assert!(h.samples >= 20 && h.median_deg < 45.0 && h.wrong_share < 0.25, "{h:?}");
 }
 
 #[test]

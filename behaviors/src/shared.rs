@@ -47,6 +47,10 @@ pub struct Shared {
     movers: Vec<(Heard, u64)>,
     /// The lanes walkers were seen walking, for the whole mission.
     pub lanes: crate::nav::lanes::Lanes,
+    /// The walkers a leaf that plans round them (`navigate`, `give_way`) took this cycle —
+    /// position and velocity, in the pose estimate's frame, as it acted on them — for logs and
+    /// for measuring the tracker against the truth. Whoever runs the tree clears it each cycle.
+    pub walkers_seen: Vec<(P2, V2)>,
 }
 
 /// A self-calibration: the landmark, what the camera saw, and the pose it gave.

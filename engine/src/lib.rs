@@ -25,6 +25,7 @@ pub mod testing;
 pub mod tree;
 pub mod vision_cli;
 pub mod vision_suite;
+pub mod walker_tracking;
 pub mod world_file;
 pub mod yaml;
 

@@ -17,6 +17,7 @@ use sparta_drivers::{DriveBase, Profile, World};
 
 use crate::runtime::Mission;
 use crate::tree::Program;
+use crate::walker_tracking;
 
 /// How to run.
 #[derive(Debug, Clone)]
@@ -69,6 +70,9 @@ pub struct RunReport {
     pub goal_blocked: Option<bool>,
     /// The first contact event: what the robot touched, where, when and how fast it was going.
     pub first_contact: Option<ContactReport>,
+    /// How far off the true heading the walkers the tree acted on were, over every cycle
+    /// ([`crate::walker_tracking`]); `None` when it tracked none near a moving obstacle.
+    pub walker_heading_error: Option<crate::walker_tracking::HeadingErrors>,
 }
 
 /// A contact event in the run summary.
@@ -198,11 +202,18 @@ pub fn run(
     let mut sim = Sim::new(world, profile, opts.seed);
     let mut dt = 0.0;
     let mut max_pose_error_m: f64 = 0.0;
+    let mut heading_errors = Vec::new();
     let status = loop {
         let now = sim.time();
         publish(&mut mission, &mut sim, now, dt);
+        mission.shared_mut().walkers_seen.clear();
         let status = mission.tick_on(dt, Some(&mut sim));
         max_pose_error_m = max_pose_error_m.max(pose_error(&mission, &sim));
+        let seen = &mission.shared().walkers_seen;
+        if !seen.is_empty() {
+            let truth = walker_tracking::true_walkers(&sim.world().moving_obstacles, now);
+            heading_errors.extend(walker_tracking::heading_errors(seen, &truth));
+        }
         on_tick(&mission, &sim);
         if status.is_done() {
             break status;
@@ -253,6 +264,7 @@ pub fn run(
         collisions: stats.collisions,
         min_clearance_m: stats.min_clearance_m,
         first_contact: stats.first_contact.as_ref().map(ContactReport::from_contact),
+        walker_heading_error: walker_tracking::HeadingErrors::of(heading_errors),
         final_position_error_m: pos_err,
         final_heading_error_deg: head_err,
         max_pose_error_m,

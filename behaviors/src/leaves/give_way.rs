@@ -84,6 +84,7 @@ impl Leaf for GiveWay {
         }
         // On a lane seen walked before, a walker walks along it ([`crate::nav::lanes`]).
         let (walkers, _) = ctx.shared.walkers_on_lanes(&self.tracker, ctx.now);
+        ctx.shared.walkers_seen.clone_from(&walkers);
         if walkers.is_empty() {
             return self.clear(ctx);
         }

@@ -396,6 +396,7 @@ impl Leaf for Navigate {
         // On a lane seen walked before, a walker walks along it ([`crate::nav::lanes`]), and is
         // predicted to; any other by the tracker's filter.
         let (walkers, on_lane) = ctx.shared.walkers_on_lanes(&self.tracker, ctx.now);
+        ctx.shared.walkers_seen.clone_from(&walkers);
         let predicted: Vec<P2> = self
             .tracker
             .predicted(ctx.now, PREDICT_S, PREDICT_STEP_S)

@@ -1,0 +1,140 @@
+//! How well the walkers the robot acts on match the simulator's moving obstacles: every cycle,
+//! each walker `navigate` or `give_way` took ([`sparta_behaviors::Shared::walkers_seen`]) is
+//! paired with the moving obstacle nearest it, and its heading compared with that obstacle's true
+//! heading. The guard and the planner predict a walker along its heading, so a heading far off
+//! is a walker expected where it is not going (README, Hybrid navigation).
+
+use serde::Serialize;
+use sparta_drivers::geometry::{P2, V2};
+use sparta_drivers::world::MovingObstacle;
+
+/// A walker is paired with the nearest moving obstacle whose reference point (a circle's centre)
+/// lies within this, metres: a person's radius and the spread of their echoes.
+pub const MATCH_M: f64 = 1.0;
+/// Headings of things slower than this are not compared (a walker turning round), m/s.
+pub const MOVING_MPS: f64 = 0.1;
+/// A heading farther off than this counts as wrong, degrees.
+pub const WRONG_DEG: f64 = 45.0;
+/// Half the interval of the central difference that gives a moving obstacle's velocity, seconds.
+const HALF_STEP_S: f64 = 0.05;
+
+/// Where each of `movers` is at time `t` (its reference point) and its velocity.
+pub fn true_walkers(movers: &[MovingObstacle], t: f64) -> Vec<(P2, V2)> {
+    movers
+        .iter()
+        .map(|m| {
+            let ahead = m.position_at(t + HALF_STEP_S);
+            let behind = m.position_at((t - HALF_STEP_S).max(0.0));
+            let span = t + HALF_STEP_S - (t - HALF_STEP_S).max(0.0);
+            (m.position_at(t), (ahead - behind) / span)
+        })
+        .collect()
+}
+
+/// For each walker of `seen` moving faster than [`MOVING_MPS`], paired with the nearest of
+/// `truth` within [`MATCH_M`] that moves faster than that too: the angle between the two
+/// velocities, degrees (0 to 180).
+pub fn heading_errors(seen: &[(P2, V2)], truth: &[(P2, V2)]) -> Vec<f64> {
+    seen.iter()
+        .filter(|(_, v)| v.norm() > MOVING_MPS)
+        .filter_map(|(p, v)| {
+            let (_, (_, u)) = truth
+                .iter()
+                .map(|(q, u)| ((q - p).norm(), (q, u)))
+                .filter(|(d, _)| *d <= MATCH_M)
+                .min_by(|a, b| a.0.total_cmp(&b.0))?;
+            (u.norm() > MOVING_MPS).then(|| (v.x * u.y - v.y * u.x).abs().atan2(v.dot(u)).to_degrees())
+        })
+        .collect()
+}
+
+/// The heading errors of a run, over every cycle and walker ([`heading_errors`]).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct HeadingErrors {
+    /// Walker-cycles compared.
+    pub samples: usize,
+    pub median_deg: f64,
+    /// The 90th percentile (nearest rank), degrees.
+    pub p90_deg: f64,
+    /// The share of samples more than [`WRONG_DEG`] off.
+    pub wrong_share: f64,
+}
+
+impl HeadingErrors {
+    /// Summarise `errors` (degrees); `None` without any.
+    pub fn of(mut errors: Vec<f64>) -> Option<Self> {
+        if errors.is_empty() {
+            return None;
+        }
+        errors.sort_by(f64::total_cmp);
+        let n = errors.len();
+        let rank = |q: f64| errors[((q * n as f64).ceil() as usize).clamp(1, n) - 1];
+        let median_deg = if n % 2 == 1 { errors[n / 2] } else { 0.5 * (errors[n / 2 - 1] + errors[n / 2]) };
+        Some(HeadingErrors {
+            samples: n,
+            median_deg,
+            p90_deg: rank(0.9),
+            wrong_share: errors.iter().filter(|&&e| e > WRONG_DEG).count() as f64 / n as f64,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_walker_is_compared_with_the_nearest_moving_obstacle_only() {
+        let truth = [(P2::new(0.3, 0.0), V2::new(0.0, 0.5)), (P2::new(0.0, 0.8), V2::new(0.5, 0.0))];
+        // Tracked at the origin going east: nearest is the first (0.3 m), going north: 90°.
+        let e = heading_errors(&[(P2::new(0.0, 0.0), V2::new(0.4, 0.0))], &truth);
+        assert_eq!(e.len(), 1);
+        assert!((e[0] - 90.0).abs() < 1e-9, "{e:?}");
+        // Going south-west against a truth going north-east: 180°.
+        let e = heading_errors(
+            &[(P2::new(0.0, 0.0), V2::new(-0.3, -0.3))],
+            &[(P2::new(0.1, 0.0), V2::new(0.2, 0.2))],
+        );
+        assert!((e[0] - 180.0).abs() < 1e-9, "{e:?}");
+    }
+
+    #[test]
+    fn nothing_is_compared_beyond_the_match_or_below_walking_speed() {
+        let far = [(P2::new(1.01, 0.0), V2::new(0.5, 0.0))];
+        assert!(heading_errors(&[(P2::origin(), V2::new(0.5, 0.0))], &far).is_empty());
+        let turning = [(P2::new(0.2, 0.0), V2::new(0.05, 0.0))];
+        assert!(heading_errors(&[(P2::origin(), V2::new(0.5, 0.0))], &turning).is_empty());
+        let slow = [(P2::new(0.2, 0.0), V2::new(0.5, 0.0))];
+        assert!(heading_errors(&[(P2::origin(), V2::new(0.05, 0.0))], &slow).is_empty());
+    }
+
+    #[test]
+    fn the_summary_has_the_median_the_90th_percentile_and_the_share_wrong() {
+        // Ten samples 10°, 20°, …, 100°: median 55°, 90th percentile (rank 9) 90°, 6 of 10 > 45°.
+        let s = HeadingErrors::of((1..=10).map(|k| 10.0 * k as f64).collect()).unwrap();
+        assert_eq!(s.samples, 10);
+        assert!((s.median_deg - 55.0).abs() < 1e-12 && (s.p90_deg - 90.0).abs() < 1e-12, "{s:?}");
+        assert!((s.wrong_share - 0.6).abs() < 1e-12);
+        assert_eq!(HeadingErrors::of(vec![]), None);
+    }
+
+    #[test]
+    fn a_pacing_walker_goes_out_along_its_waypoints_and_comes_back() {
+        let walker = MovingObstacle {
+            shape: sparta_drivers::geometry::Shape::Circle(sparta_drivers::geometry::Circle {
+                center: P2::new(1.0, 5.0),
+                radius: 0.25,
+            }),
+            waypoints: vec![P2::new(1.0, 5.0), P2::new(5.0, 5.0)],
+            speed: 0.5,
+        };
+        let world = [walker];
+        // At 0.5 m/s over 4 m: east for 8 s, then west.
+        let out = true_walkers(&world, 2.0);
+        assert!((out[0].0 - P2::new(2.0, 5.0)).norm() < 1e-9 && (out[0].1 - V2::new(0.5, 0.0)).norm() < 1e-9);
+        let back = true_walkers(&world, 10.0);
+        assert!(
+            (back[0].0 - P2::new(4.0, 5.0)).norm() < 1e-9 && (back[0].1 - V2::new(-0.5, 0.0)).norm() < 1e-9
+        );
+    }
+}
