@@ -49,7 +49,8 @@ pub struct Shared {
     pub lanes: crate::nav::lanes::Lanes,
     /// The walkers a leaf that plans round them (`navigate`, `give_way`) took this cycle —
     /// position and velocity, in the pose estimate's frame, as it acted on them — for logs and
-    /// for measuring the tracker against the truth. Whoever runs the tree clears it each cycle.
+    /// for measuring the tracker against the truth. The simulator's run loop clears it before
+    /// each cycle; elsewhere it holds the latest.
     pub walkers_seen: Vec<(P2, V2)>,
 }
 
