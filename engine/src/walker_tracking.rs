@@ -8,6 +8,8 @@ use serde::Serialize;
 use sparta_drivers::geometry::{P2, V2};
 use sparta_drivers::world::MovingObstacle;
 
+use crate::experiment::median;
+
 /// A walker is paired with the nearest moving obstacle whose reference point (a circle's centre)
 /// lies within this, metres: a person's radius and the spread of their echoes.
 pub const MATCH_M: f64 = 1.0;
@@ -23,10 +25,8 @@ pub fn true_walkers(movers: &[MovingObstacle], t: f64) -> Vec<(P2, V2)> {
     movers
         .iter()
         .map(|m| {
-            let ahead = m.position_at(t + HALF_STEP_S);
-            let behind = m.position_at((t - HALF_STEP_S).max(0.0));
-            let span = t + HALF_STEP_S - (t - HALF_STEP_S).max(0.0);
-            (m.position_at(t), (ahead - behind) / span)
+            let (from, to) = ((t - HALF_STEP_S).max(0.0), t + HALF_STEP_S);
+            (m.position_at(t), (m.position_at(to) - m.position_at(from)) / (to - from))
         })
         .collect()
 }
@@ -38,9 +38,9 @@ pub fn heading_errors(seen: &[(P2, V2)], truth: &[(P2, V2)]) -> Vec<f64> {
     seen.iter()
         .filter(|(_, v)| v.norm() > MOVING_MPS)
         .filter_map(|(p, v)| {
-            let (_, (_, u)) = truth
+            let (_, u) = truth
                 .iter()
-                .map(|(q, u)| ((q - p).norm(), (q, u)))
+                .map(|(q, u)| ((q - p).norm(), u))
                 .filter(|(d, _)| *d <= MATCH_M)
                 .min_by(|a, b| a.0.total_cmp(&b.0))?;
             (u.norm() > MOVING_MPS).then(|| (v.x * u.y - v.y * u.x).abs().atan2(v.dot(u)).to_degrees())
@@ -63,13 +63,10 @@ pub struct HeadingErrors {
 impl HeadingErrors {
     /// Summarise `errors` (degrees); `None` without any.
     pub fn of(mut errors: Vec<f64>) -> Option<Self> {
-        if errors.is_empty() {
-            return None;
-        }
         errors.sort_by(f64::total_cmp);
+        let median_deg = median(errors.clone())?;
         let n = errors.len();
         let rank = |q: f64| errors[((q * n as f64).ceil() as usize).clamp(1, n) - 1];
-        let median_deg = if n % 2 == 1 { errors[n / 2] } else { 0.5 * (errors[n / 2 - 1] + errors[n / 2]) };
         Some(HeadingErrors {
             samples: n,
             median_deg,
