@@ -40,6 +40,13 @@ pub struct OdometryReading {
     pub omega_radps: f64,
 }
 
+impl OdometryReading {
+    /// The measured speeds, as the motion model takes them ([`crate::kinematics`]).
+    pub fn motion(&self) -> crate::kinematics::Motion {
+        crate::kinematics::Motion { v: self.v_mps, omega: self.omega_radps }
+    }
+}
+
 /// A differential drive base.
 pub trait DriveBase {
     /// Command a forward speed and a turn rate; the base ramps to them within its limits.

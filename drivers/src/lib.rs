@@ -10,6 +10,7 @@
 pub mod clock;
 pub mod geometry;
 pub mod hal;
+pub mod kinematics;
 pub mod mock;
 pub mod profile;
 pub mod protocol;

@@ -4,7 +4,6 @@
 pub mod bench_world;
 pub mod camera;
 pub mod infrared;
-pub mod kinematics;
 pub mod odometry;
 pub mod scene;
 pub mod simulator;

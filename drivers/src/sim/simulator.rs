@@ -17,13 +17,13 @@ use nalgebra::Isometry2;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use super::kinematics::{self, Motion};
 use super::scene::{Scene, Surface};
 use crate::geometry::{P2, V2, wrap_angle};
 use crate::hal::{
     BumperState, Bumpers, Camera, DriveBase, DriverError, DriverResult, Echo, InfraredArray, OdometryReading,
     PanUnit, Robot, SonarRing,
 };
+use crate::kinematics::{self, Motion};
 use crate::profile::{CameraModel, Profile};
 use crate::world::World;
 

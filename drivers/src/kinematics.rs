@@ -1,6 +1,7 @@
 //! Differential-drive motion with acceleration limits: the commanded (v, ω) is approached at the
 //! profile's acceleration, deceleration and angular-acceleration limits, then the pose moves
-//! along the exact arc.
+//! along the exact arc. The simulator moves its base by it, and the walker guard rolls commands
+//! out by it (a base at 0.7 m/s told to back off goes on forward for a while).
 
 use nalgebra::{Isometry2, Vector2};
 
