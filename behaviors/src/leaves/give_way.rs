@@ -96,7 +96,7 @@ impl Leaf for GiveWay {
         let factor = (STANDING_RESOLUTION_M / resolution).round().max(1.0) as usize;
         let standing: Grid = map.coarsened_max(factor);
         let standing = CostMap::new(&standing, None, profile.drive.robot_radius_m + WALKER_KEEP_M);
-        let guard = Guard::new(walkers, standing, &profile, GUARD_MIN_TOP_MPS);
+        let guard = Guard::new(walkers, standing, &profile, odometry.motion(), GUARD_MIN_TOP_MPS);
         if guard.safe(&pose, 0.0, 0.0) {
             return self.clear(ctx);
         }

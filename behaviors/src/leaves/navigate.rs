@@ -441,8 +441,10 @@ impl Leaf for Navigate {
             return self.finish(ctx, Status::Failure);
         };
         // Every command from here on is checked against the walkers ([`Guard`]).
-        self.guard =
-            Some((Guard::new(walkers.clone(), what_stands, &profile, p.speed.max(GUARD_MIN_TOP_MPS)), pose));
+        self.guard = Some((
+            Guard::new(walkers.clone(), what_stands, &profile, odo.motion(), p.speed.max(GUARD_MIN_TOP_MPS)),
+            pose,
+        ));
         let path_length = path.as_deref().map_or(f64::INFINITY, length);
         ctx.bb.set(
             self.keys.path_length,

@@ -6,19 +6,26 @@
 //!
 //! A command is rolled out for [`REACT_S`] (about two SID cycles: the next cycles decide
 //! again), then braked at the profile's deceleration to a stand, and the robot is held there to
-//! [`HORIZON_S`]. It is safe when it keeps [`Guard::keep`] from every walker over that time — or,
-//! with a walker nearer than that already, no less than it has now — and keeps its distance
-//! from what stands still ([`Guard::static_ok`]). A walker's distance is counted from where it
-//! may be, not only from where it is tracked: sonar hears a range sharply but not where across
-//! its beam the echo came from, so a walker `d` away is taken to be up to
-//! [`Guard::spread`]·`d` nearer (tan 12.5° ≈ 0.22 m at 1 m on SPARTA). Without that, a walker
-//! at the edge of a rear beam, tracked on the beam's axis 0.3 m from where it walks, was let
-//! walk into a robot that stood aside too little. An unsafe command is replaced by the safe
-//! candidate nearest it; with none safe, by the one that, kept up to the horizon, keeps farthest
-//! from the walkers (getting out of a walker's way takes longer than one cycle).
+//! [`HORIZON_S`] — from the speeds the base has now, reaching each command within its
+//! accelerations ([`sparta_drivers::kinematics`], the model the simulator drives by): a robot
+//! driving on at 0.7 m/s, told to back off, goes on forward 0.245 m before it backs at all.
+//! Without that, the guard took backing off for an escape while the robot coasted on into a
+//! visitor's path (clinic, hybrid seed 137). It is safe when it keeps [`Guard::keep`] from
+//! every walker over that time — or, with a walker nearer than that already, no less than it
+//! has now — and keeps its distance from what stands still (never nearer than it stands, nor
+//! than stopping now takes it). A walker's distance is counted from where it may be, not only
+//! from where it is tracked: sonar hears a range sharply but not where across its beam the
+//! echo came from, so a walker `d` away is taken to be up to [`Guard::spread`]·`d` nearer
+//! (tan 12.5° ≈ 0.22 m at 1 m on SPARTA). Without that, a walker at the edge of a rear beam,
+//! tracked on the beam's axis 0.3 m from where it walks, was let walk into a robot that stood
+//! aside too little. An unsafe command is replaced by the safe candidate nearest it; with none
+//! safe, by the one that, kept up for [`ESCAPE_HORIZON_S`], keeps farthest from the walkers
+//! (getting out of a walker's way takes longer than one cycle).
 
 use nalgebra::Isometry2;
 use sparta_drivers::geometry::{P2, V2};
+use sparta_drivers::kinematics::{self, Motion};
+use sparta_drivers::profile::Drive;
 
 use crate::nav::CostMap;
 
@@ -26,6 +33,10 @@ use crate::nav::CostMap;
 pub const REACT_S: f64 = 0.5;
 /// How far ahead walkers are predicted, seconds.
 pub const HORIZON_S: f64 = 2.0;
+/// How far ahead an escape is ranked, once nothing is safe, seconds: a base that reaches its
+/// speeds at 0.5 m/s² gets off a walker's line only after 2–3 s, and over 2 s backing off
+/// straight looked best while the walker came on faster.
+pub const ESCAPE_HORIZON_S: f64 = 4.0;
 /// Rollout step, seconds.
 const STEP_S: f64 = 0.1;
 /// Walkers farther than this are not checked, metres.
@@ -54,8 +65,11 @@ pub struct Guard {
     pub robot_radius: f64,
     /// Distance kept from a walker's tracked point (the middle of its echoes), metres.
     pub keep: f64,
-    /// Braking deceleration of the rollouts, m/s².
-    pub decel: f64,
+    /// The base's speeds now (measured): a rollout starts from them.
+    pub motion: Motion,
+    /// The base's limits: a rollout reaches each command at its accelerations
+    /// ([`kinematics::step`]), and brakes at its deceleration.
+    pub drive: Drive,
     /// The fastest candidate speed, m/s.
     pub top_speed: f64,
     /// The fastest candidate turn rate, rad/s.
@@ -71,7 +85,7 @@ pub struct Guard {
 enum Braking {
     /// Braked to a stand after [`REACT_S`]: the next cycles decide again.
     AfterReacting,
-    /// Never: the command kept up to [`HORIZON_S`] (an escape, once nothing is safe).
+    /// Never: the command kept up to [`ESCAPE_HORIZON_S`] (an escape, once nothing is safe).
     Never,
 }
 
@@ -85,12 +99,13 @@ struct Rollout {
 }
 
 impl Guard {
-    /// The guard of a robot of `profile` against `walkers`, over `standing`, picking speeds up
-    /// to `top_speed` (capped by the profile's).
+    /// The guard of a robot of `profile` moving at `motion` against `walkers`, over `standing`,
+    /// picking speeds up to `top_speed` (capped by the profile's).
     pub fn new(
         walkers: Vec<(P2, V2)>,
         standing: CostMap,
         profile: &sparta_drivers::Profile,
+        motion: Motion,
         top_speed: f64,
     ) -> Self {
         Guard {
@@ -98,7 +113,8 @@ impl Guard {
             standing,
             robot_radius: profile.drive.robot_radius_m,
             keep: profile.drive.robot_radius_m + WALKER_KEEP_M,
-            decel: profile.drive.max_decel_mps2,
+            motion,
+            drive: profile.drive.clone(),
             top_speed: top_speed.min(profile.drive.top_speed_mps),
             max_omega: profile.drive.max_omega_radps,
             spread: profile.sonar.beam_half_angle.tan(),
@@ -198,30 +214,49 @@ impl Guard {
         (d - 0.5 * g.resolution).max(0.0)
     }
 
+    /// The least clearance from what stands while the base brakes to a stand from its speeds now.
+    fn stopping_clearance(&self, pose: &Isometry2<f64>) -> f64 {
+        let (mut at, mut motion) = (*pose, self.motion);
+        let mut least = f64::INFINITY;
+        // (Bounded: braking from the top speed takes about a second.)
+        for _ in 0..100 {
+            if motion.v == 0.0 || !motion.v.is_finite() {
+                break;
+            }
+            let (m, next, _, _) = kinematics::step(&self.drive, at, motion, (0.0, 0.0), STEP_S);
+            (at, motion) = (next, m);
+            least = least.min(self.clearance_at(P2::from(at.translation.vector)));
+        }
+        least
+    }
+
     /// Drive (`v`, `omega`) for [`REACT_S`], brake to a stand, hold to [`HORIZON_S`] — or, with
-    /// [`Braking::Never`], drive it all the way to [`HORIZON_S`].
+    /// [`Braking::Never`], drive it all the way to [`ESCAPE_HORIZON_S`]. From the speeds the base has
+    /// now, within its accelerations: a command is a target, not a speed.
     fn rollout(&self, pose: &Isometry2<f64>, v: f64, omega: f64, braking: Braking) -> Rollout {
-        let (mut x, mut y, mut th) = (pose.translation.x, pose.translation.y, pose.rotation.angle());
-        let spread = &self.spreads(P2::new(x, y));
-        let start = self.clearance_at(P2::new(x, y));
+        let here = P2::from(pose.translation.vector);
+        let spread = &self.spreads(here);
+        let start = self.clearance_at(here);
         // Never nearer than it stands when already within the margin (a command a cycle, each a
-        // little nearer, would walk it into the wall).
-        let floor = start.min(self.robot_radius + STATIC_MARGIN_M) - FLOOR_SLACK_M;
-        let mut speed = v;
-        let mut out = Rollout { walker_m: self.walker_distance(P2::new(x, y), 0.0, spread), static_ok: true };
-        let steps = (HORIZON_S / STEP_S).round() as usize;
+        // little nearer, would walk it into the wall) — or than stopping now takes it, which no
+        // command avoids.
+        let floor =
+            start.min(self.robot_radius + STATIC_MARGIN_M).min(self.stopping_clearance(pose)) - FLOOR_SLACK_M;
+        let (mut at, mut motion) = (*pose, self.motion);
+        let mut out = Rollout { walker_m: self.walker_distance(here, 0.0, spread), static_ok: true };
+        let horizon = match braking {
+            Braking::AfterReacting => HORIZON_S,
+            Braking::Never => ESCAPE_HORIZON_S,
+        };
+        let steps = (horizon / STEP_S).round() as usize;
         for n in 1..=steps {
             let t = n as f64 * STEP_S;
-            if t > REACT_S && braking == Braking::AfterReacting {
-                let slower = (speed.abs() - self.decel * STEP_S).max(0.0);
-                speed = slower.copysign(speed);
-            }
-            let turning = if t > REACT_S && speed == 0.0 { 0.0 } else { omega };
-            th += turning * STEP_S;
-            x += speed * th.cos() * STEP_S;
-            y += speed * th.sin() * STEP_S;
-            let p = P2::new(x, y);
-            if speed != 0.0 && self.clearance_at(p) < floor {
+            let braking_now = t > REACT_S + 1e-9 && braking == Braking::AfterReacting;
+            let target = if braking_now { (0.0, 0.0) } else { (v, omega) };
+            let (m, next, ds, _) = kinematics::step(&self.drive, at, motion, target, STEP_S);
+            (at, motion) = (next, m);
+            let p = P2::from(at.translation.vector);
+            if ds != 0.0 && self.clearance_at(p) < floor {
                 out.static_ok = false;
             }
             out.walker_m = out.walker_m.min(self.walker_distance(p, t, spread));
@@ -245,7 +280,8 @@ mod tests {
             standing: standing.clone(),
             robot_radius: 0.38,
             keep: 0.53,
-            decel: 1.0,
+            motion: Motion::default(),
+            drive: sparta_drivers::Profile::sparta().drive,
             top_speed: 0.85,
             max_omega: 1.57,
             spread: 0.0,
@@ -254,6 +290,41 @@ mod tests {
 
     fn pose(x: f64, y: f64, heading_deg: f64) -> Isometry2<f64> {
         Isometry2::new(nalgebra::Vector2::new(x, y), heading_deg.to_radians())
+    }
+
+    #[test]
+    fn a_robot_driving_on_cannot_back_off_at_once() {
+        let f = floor();
+        // Someone walks west along y = 3 at 0.3 m/s, 1.3 m ahead of the robot's centre.
+        let w = [(P2::new(3.3, 3.0), V2::new(-0.3, 0.0))];
+        let at_rest = guard(&w, &f);
+        let start = pose(2.0, 3.0, 0.0);
+        // From a stand, backing at 0.3 m/s (0.5 m/s² for 0.5 s, to 0.25 m/s, then braked at
+        // 1 m/s² in 0.1 s steps, trapezoids) takes the robot back 0.0625 + 0.0325 m; at 2 s the
+        // walker is at x = 2.7, 0.795 m from it.
+        let r = at_rest.rollout(&start, -0.3, 0.0, Braking::AfterReacting);
+        assert!((r.walker_m - (0.7 + 0.0625 + 0.0325)).abs() < 1e-9, "{r:?}");
+        assert!(at_rest.safe(&start, -0.3, 0.0));
+        // Driving east at 0.7 m/s, the same command first brakes it to a stand 0.7²/2 = 0.245 m
+        // on: at 2 s the walker is 0.455 m from it, inside the 0.53 m kept.
+        let driving = Guard { motion: Motion { v: 0.7, omega: 0.0 }, ..at_rest };
+        let r = driving.rollout(&start, -0.3, 0.0, Braking::AfterReacting);
+        assert!((r.walker_m - (0.7 - 0.245)).abs() < 1e-9, "{r:?}");
+        assert!(!driving.safe(&start, -0.3, 0.0));
+    }
+
+    #[test]
+    fn stopping_is_never_unsafe_for_what_stopping_cannot_avoid() {
+        let f = floor();
+        // Driving west at 0.3 m/s, a little outside the static margin of the west wall: braking
+        // takes it 0.045 m on, within the margin, as every command does. Stopping stays allowed
+        // (a walker 2.5 m off puts the guard on), and driving on is not.
+        let w = [(P2::new(3.0, 3.0), V2::zeros())];
+        let gd = Guard { motion: Motion { v: 0.3, omega: 0.0 }, ..guard(&w, &f) };
+        let start = pose(0.54, 3.0, 180.0);
+        assert!(gd.active(P2::new(0.54, 3.0)));
+        assert!(gd.safe(&start, 0.0, 0.0));
+        assert!(!gd.safe(&start, 0.3, 0.0));
     }
 
     #[test]
@@ -268,31 +339,36 @@ mod tests {
     }
 
     #[test]
-    fn standing_in_a_walkers_way_is_not_safe() {
+    fn crossing_a_lane_as_someone_comes_along_it_the_robot_drives_on_across() {
         let f = floor();
-        // Someone walks west along y = 3 at 0.4 m/s, 1.2 m east of a robot standing on the line:
-        // in 2 s they would be 0.4 m from its centre. The guard moves the robot off the line.
-        let w = [(P2::new(3.7, 3.0), V2::new(-0.4, 0.0))];
-        let gd = guard(&w, &f);
+        // Driving north at 0.5 m/s across the line y = 3 that someone walks west along at
+        // 0.4 m/s, 1 m east of the robot: stopping (0.125 m on) leaves the robot in their way
+        // (0.24 m from them in 2 s), and so does driving on at 0.5 m/s (0.42 m). Speeding up to
+        // the top speed clears it.
+        let w = [(P2::new(3.5, 3.0), V2::new(-0.4, 0.0))];
+        let gd = Guard { motion: Motion { v: 0.5, omega: 0.0 }, ..guard(&w, &f) };
         let start = pose(2.5, 3.0, 90.0);
+        assert!(!gd.safe(&start, 0.0, 0.0) && !gd.safe(&start, 0.5, 0.0));
         let (v, omega) = gd.filter(&start, 0.0, 0.0);
-        assert_ne!((v, omega), (0.0, 0.0));
+        assert!(v > 0.5, "({v}, {omega})");
         let r = gd.rollout(&start, v, omega, Braking::AfterReacting);
         assert!(r.static_ok && r.walker_m >= 0.53, "{r:?} for ({v}, {omega})");
     }
 
     #[test]
-    fn a_walker_closing_from_behind_is_outrun_or_let_by() {
+    fn a_walker_closing_from_behind_is_outrun() {
         let f = floor();
-        // The robot creeps east at 0.15 m/s; someone walks east behind it at 0.4 m/s, 0.9 m back.
+        // Driving east at 0.5 m/s, told to creep at 0.15 m/s, with someone walking east 0.9 m
+        // behind at 0.4 m/s: the creep would be caught up; the guard keeps the robot going.
         let w = [(P2::new(1.6, 3.0), V2::new(0.4, 0.0))];
-        let gd = guard(&w, &f);
+        let gd = Guard { motion: Motion { v: 0.5, omega: 0.0 }, ..guard(&w, &f) };
         let start = pose(2.5, 3.0, 0.0);
         assert!(
             gd.rollout(&start, 0.15, 0.0, Braking::AfterReacting).walker_m < 0.53,
             "the creep would be caught up"
         );
         let (v, omega) = gd.filter(&start, 0.15, 0.0);
+        assert!(v >= 0.5, "({v}, {omega})");
         let r = gd.rollout(&start, v, omega, Braking::AfterReacting);
         assert!(r.static_ok && r.walker_m >= 0.53, "{r:?} for ({v}, {omega})");
     }
@@ -300,13 +376,13 @@ mod tests {
     #[test]
     fn a_walker_may_be_anywhere_across_the_beam_that_heard_it() {
         let f = floor();
-        // Tracked 0.6 m behind a standing robot and 0.6 m to the side of its line (0.85 m away),
-        // walking north past it at 0.3 m/s: in 2 s it comes level, 0.6 m from the robot's centre,
-        // 0.07 m beyond the 0.53 m kept. Heard by a beam of half-angle 12.5°, it may be
-        // 0.85 m · tan 12.5° = 0.19 m nearer — 0.41 m: not safe.
-        let w = [(P2::new(3.6, 2.4), V2::new(0.0, 0.3))];
+        // Driving north at 0.3 m/s; someone tracked 0.8 m behind and 0.6 m to the side (1 m
+        // away) walks north at 0.3 m/s. Stopped (0.045 m on), the robot has them 0.65 m from its
+        // centre in 2 s, beyond the 0.53 m kept. Heard by a beam of half-angle 12.5°, they may be
+        // 1 m · tan 12.5° = 0.22 m nearer — 0.43 m: not safe; driving on is.
+        let w = [(P2::new(3.6, 2.2), V2::new(0.0, 0.3))];
         let start = pose(3.0, 3.0, 90.0);
-        let sure = guard(&w, &f);
+        let sure = Guard { motion: Motion { v: 0.3, omega: 0.0 }, ..guard(&w, &f) };
         assert_eq!(sure.filter(&start, 0.0, 0.0), (0.0, 0.0), "passes clear of the tracked point");
         let unsure = Guard { spread: 12.5f64.to_radians().tan(), ..sure };
         let (v, omega) = unsure.filter(&start, 0.0, 0.0);
@@ -322,7 +398,7 @@ mod tests {
         // walks west along it 1.2 m off at 0.37 m/s, heard by a beam of half-angle 12.5°; the
         // guard's top speed 0.5 m/s (cluttered_hall, hybrid seed 24). Nothing braked after half
         // a second is safe. The pick is the command that, kept up, keeps farthest from the
-        // walker — ranked braked, the pick would keep 0.15 m less once kept up.
+        // walker — ranked braked, the pick would keep 0.1 m less once kept up.
         let w = [(P2::new(3.2, 3.1), V2::new(-0.37, 0.0))];
         let gd = Guard { spread: 12.5f64.to_radians().tan(), top_speed: 0.5, ..guard(&w, &f) };
         let start = pose(2.0, 2.85, -35.0);
@@ -338,7 +414,7 @@ mod tests {
         assert!(candidates.iter().all(|&c| kept(pick) >= kept(c)), "{pick:?}");
         let by_braking = candidates.iter().copied().max_by(|a, b| braked(*a).total_cmp(&braked(*b))).unwrap();
         assert!(
-            kept(by_braking) < kept(pick) - 0.15,
+            kept(by_braking) < kept(pick) - 0.09,
             "{by_braking:?}: {} against {}",
             kept(by_braking),
             kept(pick)
