@@ -2,6 +2,8 @@
 //! echoes of one scan are grouped into blobs, each blob follows the nearest track (an α-β filter
 //! on position and velocity), and a track's predicted positions over the next seconds are what
 //! a planner keeps away from — so that the robot crosses behind a walking person, not in front.
+//! A walker who goes unheard — behind a drip stand, which returns every beam pointed at them
+//! first — walks on at their velocity for [`COAST_S`], and is found again where they walked to.
 //!
 //! A thing that stands still but was only just found (a bin, a crate) seems to move too: its
 //! echo is placed on the beam's axis, which the robot carries along, and it passes from beam to
@@ -65,6 +67,12 @@ pub struct Track {
 }
 
 impl Track {
+    /// Seen often enough for its velocity to count, and moving: not fitting one thing standing
+    /// still.
+    pub fn is_walker(&self) -> bool {
+        self.hits >= CONFIRM_HITS && !self.still && self.velocity.norm() > 0.1
+    }
+
     /// The velocity fitted to [`Track::history`] by least squares: steadier than the α-β
     /// filter's, which swings with whichever side of the walker the echoes came from.
     pub fn fitted_velocity(&self) -> Option<V2> {
@@ -137,6 +145,12 @@ const ALPHA: f64 = 0.5;
 const BETA: f64 = 0.15;
 /// A track unseen this long is dropped, seconds.
 const FORGET_S: f64 = 1.5;
+/// ... a walker's (a confirmed moving track): one that walks behind a drip stand is still there
+/// while the stand returns every beam pointed at it, seconds.
+const COAST_S: f64 = 4.0;
+/// How much wider the gate grows per second a track goes unseen, metres (a walker's
+/// velocity is known to a few tenths of a metre per second).
+const GATE_GROWTH_MPS: f64 = 0.3;
 /// Fastest believable mover, m/s (beyond: echo noise, not motion).
 const MAX_SPEED_MPS: f64 = 1.0;
 /// Blobs a track needs before its velocity counts.
@@ -183,8 +197,9 @@ impl MoverTracker {
                 .iter()
                 .enumerate()
                 .filter(|(k, _)| !taken.get(*k).copied().unwrap_or(true))
-                .map(|(k, t)| (k, (t.position + t.velocity * (now - t.last_seen) - blob).norm()))
-                .filter(|(_, d)| *d <= GATE_M)
+                .map(|(k, t)| (k, (t.position + t.velocity * (now - t.last_seen) - blob).norm(), t.last_seen))
+                .filter(|(_, d, seen)| *d <= GATE_M + GATE_GROWTH_MPS * (now - seen))
+                .map(|(k, d, _)| (k, d))
                 .min_by(|a, b| a.1.total_cmp(&b.1));
             match nearest {
                 Some((k, _)) => {
@@ -227,26 +242,25 @@ impl MoverTracker {
                 }
             }
         }
-        self.tracks.retain(|t| now - t.last_seen <= FORGET_S);
+        self.tracks.retain(|t| now - t.last_seen <= if t.is_walker() { COAST_S } else { FORGET_S });
     }
 
     /// Where the confirmed moving tracks will be over the next `horizon` seconds, every `step`
-    /// seconds, from `now`, by the α-β filter's velocity: one list per walker, in the order of
-    /// [`MoverTracker::walkers`].
+    /// seconds, from `now`: each of [`MoverTracker::walkers`] walking on at its velocity, one
+    /// list per walker, in that order.
     pub fn predicted(&self, now: f64, horizon: f64, step: f64) -> Vec<Vec<P2>> {
         let n = (horizon / step.max(1e-3)).ceil() as usize;
-        self.moving()
-            .map(|t| {
-                let from = t.position + t.velocity * (now - t.last_seen);
-                (1..=n).map(|k| from + t.velocity * (k as f64 * step)).collect()
-            })
+        self.walkers(now)
+            .into_iter()
+            .map(|(from, v)| (1..=n).map(|k| from + v * (k as f64 * step)).collect())
             .collect()
     }
 
-    /// The moving tracks as walkers: where each is at `now`, and its velocity fitted over the
-    /// last [`HEADING_WINDOW_S`] — or, while that fit hardly moves or disagrees with the α-β
-    /// filter (a walker that just turned round, whom it still averages both ways), over the last
-    /// half of it, and failing that the α-β filter's.
+    /// The moving tracks as walkers: their velocity fitted over the last [`HEADING_WINDOW_S`] —
+    /// or, while that fit hardly moves or disagrees with the α-β filter (a walker that just
+    /// turned round, whom it still averages both ways), over the last half of it, and failing
+    /// that the α-β filter's — and where each is at `now`, walked on at that velocity from its
+    /// last blob (up to [`COAST_S`] ago, for one unheard behind something).
     pub fn walkers(&self, now: f64) -> Vec<(P2, V2)> {
         self.moving()
             .map(|t| {
@@ -256,7 +270,7 @@ impl MoverTracker {
                     .filter(agrees)
                     .or_else(|| t.fitted_since(now - 0.5 * HEADING_WINDOW_S).filter(agrees))
                     .unwrap_or(t.velocity);
-                (t.position + t.velocity * (now - t.last_seen), v)
+                (t.position + v * (now - t.last_seen), v)
             })
             .collect()
     }
@@ -282,7 +296,7 @@ impl MoverTracker {
     /// The tracks seen often enough for their velocity to count, and moving: not fitting one
     /// thing standing still.
     fn moving(&self) -> impl Iterator<Item = &Track> + '_ {
-        self.tracks.iter().filter(|t| t.hits >= CONFIRM_HITS && !t.still && t.velocity.norm() > 0.1)
+        self.tracks.iter().filter(|t| t.is_walker())
     }
 }
 
@@ -509,6 +523,43 @@ mod tests {
         assert!(tr.predicted(2.0, 2.0, 0.5).is_empty());
         assert!(tr.walkers(2.0).is_empty(), "a still thing is no walker");
         tr.update(4.0, &[]);
+        assert!(tr.tracks.is_empty());
+    }
+
+    #[test]
+    fn a_walker_gone_behind_something_is_still_walking_there_for_a_while() {
+        // Walking +x at 0.4 m/s, 2 m from a standing robot, a blob every 0.2 s for 2 s; then a
+        // drip stand returns every beam pointed at them.
+        let mut tr = MoverTracker::new();
+        let o = P2::origin();
+        for k in 0..=10 {
+            let t = k as f64 * 0.2;
+            tr.update(t, &[toward(o, P2::new(1.0 + 0.4 * t, 2.0))]);
+        }
+        let last = tr.tracks[0].position.x;
+        // Unheard for 3 s (beyond the 1.5 s a track nothing confirms is kept): still a walker,
+        // carried on at its velocity, and its path ahead predicted from there.
+        for k in 1..=15 {
+            tr.update(2.0 + k as f64 * 0.2, &[]);
+        }
+        let walkers = tr.walkers(5.0);
+        assert_eq!(walkers.len(), 1);
+        let (at, v) = walkers[0];
+        assert!((v - V2::new(0.4, 0.0)).norm() < 0.05, "{v:?}");
+        assert!((at.x - (last + 3.0 * v.x)).abs() < 1e-9 && (at.y - 2.0).abs() < 0.05, "{at:?}");
+        let ahead = tr.predicted(5.0, 1.0, 0.5).concat();
+        assert!((ahead[1] - (at + v)).norm() < 1e-9, "{ahead:?}");
+        // Seen again where it walked on (3 s × 0.4 m/s on: farther from its last blob than the
+        // 0.8 m gate), it is the same track.
+        tr.update(5.2, &[toward(o, P2::new(1.0 + 0.4 * 5.2, 2.0))]);
+        assert_eq!(tr.tracks.len(), 1, "{:?}", tr.tracks);
+        assert_eq!(tr.tracks[0].hits, 12);
+        // Unheard for more than 4 s, it is forgotten.
+        tr.update(9.3, &[]);
+        assert!(tr.tracks.is_empty());
+        // A blob seen once is forgotten after 1.5 s.
+        tr.update(10.0, &[toward(o, P2::new(1.0, 2.0))]);
+        tr.update(11.6, &[]);
         assert!(tr.tracks.is_empty());
     }
 
