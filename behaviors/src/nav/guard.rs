@@ -89,6 +89,27 @@ enum Braking {
     Never,
 }
 
+/// What every rollout from one pose starts from ([`Guard::from`]).
+struct Start {
+    pose: Isometry2<f64>,
+    /// How much nearer than tracked each walker may be ([`Guard::spreads`]).
+    spread: Vec<f64>,
+    /// The least clearance from what stands a rollout may come to.
+    floor: f64,
+    /// The least distance to a walker now.
+    walker_m: f64,
+    /// The least distance to a walker a safe rollout keeps: [`Guard::keep`], or, with a walker
+    /// nearer than that already, no less than now.
+    needed: f64,
+}
+
+impl Start {
+    /// Whether a rollout from here is safe: clear of what stands, and keeping `needed`.
+    fn safe(&self, r: &Rollout) -> bool {
+        r.static_ok && r.walker_m >= self.needed
+    }
+}
+
 /// How a rollout went.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Rollout {
@@ -128,10 +149,10 @@ impl Guard {
 
     /// The command to send instead of (`v`, `omega`) for a robot at `pose` (module doc).
     pub fn filter(&self, pose: &Isometry2<f64>, v: f64, omega: f64) -> (f64, f64) {
-        if self.safe(pose, v, omega) {
+        let from = self.from(pose);
+        if self.safe_from(&from, v, omega) {
             return (v, omega);
         }
-        let safe = self.safe_rollout(pose);
         let top = self.top_speed;
         let candidates: Vec<(f64, f64)> = SPEEDS
             .iter()
@@ -140,7 +161,7 @@ impl Guard {
             .collect();
         let mut nearest: Option<(f64, (f64, f64))> = None;
         for &c in &candidates {
-            if safe(&self.rollout(pose, c.0, c.1, Braking::AfterReacting)) {
+            if from.safe(&self.rollout_from(&from, c.0, c.1, Braking::AfterReacting)) {
                 let d = (c.0 - v).abs() + 0.2 * (c.1 - omega).abs();
                 if nearest.is_none_or(|(b, _)| d < b) {
                     nearest = Some((d, c));
@@ -156,7 +177,7 @@ impl Guard {
         // walker came on.
         let mut farthest: Option<(f64, (f64, f64))> = None;
         for &c in &candidates {
-            let r = self.rollout(pose, c.0, c.1, Braking::Never);
+            let r = self.rollout_from(&from, c.0, c.1, Braking::Never);
             if r.static_ok && farthest.is_none_or(|(b, _)| r.walker_m > b) {
                 farthest = Some((r.walker_m, c));
             }
@@ -167,17 +188,29 @@ impl Guard {
     /// Whether (`v`, `omega`) is safe for a robot at `pose` (module doc); any command is, while
     /// no walker is within [`RANGE_M`].
     pub fn safe(&self, pose: &Isometry2<f64>, v: f64, omega: f64) -> bool {
-        !self.active(P2::from(pose.translation.vector))
-            || self.safe_rollout(pose)(&self.rollout(pose, v, omega, Braking::AfterReacting))
+        self.safe_from(&self.from(pose), v, omega)
     }
 
-    /// What a safe rollout from `pose` is: clear of what stands, and keeping [`Guard::keep`]
-    /// from every walker — or, with one nearer than that already, no less than it has now.
-    fn safe_rollout(&self, pose: &Isometry2<f64>) -> impl Fn(&Rollout) -> bool {
+    /// [`Guard::safe`] from a start already worked out.
+    fn safe_from(&self, from: &Start, v: f64, omega: f64) -> bool {
+        !self.active(P2::from(from.pose.translation.vector))
+            || from.safe(&self.rollout_from(from, v, omega, Braking::AfterReacting))
+    }
+
+    /// What every rollout from `pose` starts from ([`Start`]).
+    fn from(&self, pose: &Isometry2<f64>) -> Start {
         let here = P2::from(pose.translation.vector);
-        let now = self.walker_distance(here, 0.0, &self.spreads(here));
-        let needed = self.keep.min(now - 0.05);
-        move |r: &Rollout| r.static_ok && r.walker_m >= needed
+        let spread = self.spreads(here);
+        // Never nearer than it stands when already within the margin (a command a cycle, each a
+        // little nearer, would walk it into the wall) — or than stopping now takes it, which no
+        // command avoids.
+        let floor = self
+            .clearance_at(here)
+            .min(self.robot_radius + STATIC_MARGIN_M)
+            .min(self.stopping_clearance(pose))
+            - FLOOR_SLACK_M;
+        let walker_m = self.walker_distance(here, 0.0, &spread);
+        Start { pose: *pose, spread, floor, walker_m, needed: self.keep.min(walker_m - 0.05) }
     }
 
     /// How much nearer than tracked each walker may be, seen from `here` ([`Guard::spread`]).
@@ -233,17 +266,16 @@ impl Guard {
     /// Drive (`v`, `omega`) for [`REACT_S`], brake to a stand, hold to [`HORIZON_S`] — or, with
     /// [`Braking::Never`], drive it all the way to [`ESCAPE_HORIZON_S`]. From the speeds the base has
     /// now, within its accelerations: a command is a target, not a speed.
+    #[cfg(test)]
     fn rollout(&self, pose: &Isometry2<f64>, v: f64, omega: f64, braking: Braking) -> Rollout {
-        let here = P2::from(pose.translation.vector);
-        let spread = &self.spreads(here);
-        let start = self.clearance_at(here);
-        // Never nearer than it stands when already within the margin (a command a cycle, each a
-        // little nearer, would walk it into the wall) — or than stopping now takes it, which no
-        // command avoids.
-        let floor =
-            start.min(self.robot_radius + STATIC_MARGIN_M).min(self.stopping_clearance(pose)) - FLOOR_SLACK_M;
-        let (mut at, mut motion) = (*pose, self.motion);
-        let mut out = Rollout { walker_m: self.walker_distance(here, 0.0, spread), static_ok: true };
+        self.rollout_from(&self.from(pose), v, omega, braking)
+    }
+
+    /// [`Guard::rollout`] from a start already worked out: every candidate of one cycle starts
+    /// from the same one.
+    fn rollout_from(&self, from: &Start, v: f64, omega: f64, braking: Braking) -> Rollout {
+        let (mut at, mut motion) = (from.pose, self.motion);
+        let mut out = Rollout { walker_m: from.walker_m, static_ok: true };
         let horizon = match braking {
             Braking::AfterReacting => HORIZON_S,
             Braking::Never => ESCAPE_HORIZON_S,
@@ -256,10 +288,10 @@ impl Guard {
             let (m, next, ds, _) = kinematics::step(&self.drive, at, motion, target, STEP_S);
             (at, motion) = (next, m);
             let p = P2::from(at.translation.vector);
-            if ds != 0.0 && self.clearance_at(p) < floor {
+            if ds != 0.0 && self.clearance_at(p) < from.floor {
                 out.static_ok = false;
             }
-            out.walker_m = out.walker_m.min(self.walker_distance(p, t, spread));
+            out.walker_m = out.walker_m.min(self.walker_distance(p, t, &from.spread));
         }
         out
     }

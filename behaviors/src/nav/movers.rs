@@ -197,9 +197,11 @@ impl MoverTracker {
                 .iter()
                 .enumerate()
                 .filter(|(k, _)| !taken.get(*k).copied().unwrap_or(true))
-                .map(|(k, t)| (k, (t.position + t.velocity * (now - t.last_seen) - blob).norm(), t.last_seen))
-                .filter(|(_, d, seen)| *d <= GATE_M + GATE_GROWTH_MPS * (now - seen))
-                .map(|(k, d, _)| (k, d))
+                .filter_map(|(k, t)| {
+                    let unseen = now - t.last_seen;
+                    let d = (t.position + t.velocity * unseen - blob).norm();
+                    (d <= GATE_M + GATE_GROWTH_MPS * unseen).then_some((k, d))
+                })
                 .min_by(|a, b| a.1.total_cmp(&b.1));
             match nearest {
                 Some((k, _)) => {
