@@ -126,6 +126,33 @@ fn calibrate_names_a_landmark_the_prior_map_does_not_have() {
 }
 
 #[test]
+fn a_sighting_metres_from_the_estimate_is_taken_only_when_the_estimate_is_that_uncertain() {
+    // 3.45 m from L1 on its axis; dead reckoning has put the robot 2.8 m on, 0.65 m from the
+    // wall (a corridor's length with no wall across it to tell the distance). The sighting would
+    // move the estimate 2.8 m: more than `max_jump_m` (2.5 m), so it is taken for a false one
+    // while the estimate claims 0.5 m; at 1.5 m (3 σ = 4.5 m) it is the landmark.
+    for (sd, calibrated) in [(0.5, false), (1.5, true)] {
+        let world = lab((6.5, 4.0, 0.0));
+        let mut sim = Sim::new(world.clone(), Profile::sparta(), 7);
+        let mut shared = drifted(&world, &mut sim, 2.8, 0.0, 0.0);
+        shared.position_sd_m = Some(sd);
+        let mut bench = Bench::new();
+        let mut leaf = bench.leaf("calibrate", vec![("scan_deg", float(20.0))]);
+        let (status, note, _) = run(&mut bench, &mut *leaf, &mut sim, &mut shared);
+        let note = note.unwrap_or_default();
+        let (dp, _) = estimate_error(&mut sim, &shared);
+        if calibrated {
+            assert_eq!(status, Status::Success, "σ = {sd} m: {note}");
+            assert!(dp < 0.05, "σ = {sd} m: the estimate is {dp:.3} m off");
+        } else {
+            assert_eq!(status, Status::Failure, "σ = {sd} m: {note}");
+            assert!(note.contains("refused: more than 2.50 m from the estimate"), "{note}");
+            assert!(dp > 2.7, "σ = {sd} m: the estimate moved to {dp:.3} m off");
+        }
+    }
+}
+
+#[test]
 fn over_poses_from_1_4_to_3_6_m_and_46_degrees_either_side_calibration_is_within_centimetres() {
     // 24 poses spread over the calibration region, each facing L1 to within ±6°, each with its own
     // pixel noise; the estimate 0.22 m and 3° off before. (Measured: median 2 mm and 0.06°,

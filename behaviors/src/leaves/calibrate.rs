@@ -17,6 +17,10 @@ use crate::vision::{LocateOptions, locate};
 pub(crate) const PAN_SETTLED: f64 = 0.5 * std::f64::consts::PI / 180.0;
 /// Ticks to wait for the turntable before giving up on a pan angle.
 const PAN_PATIENCE: u32 = 40;
+/// A sighting may move the estimate this many times its position uncertainty (1 σ, √(P_xx +
+/// P_yy)) when that is more than `max_jump_m`: dead reckoning that has driven a long way along
+/// a corridor, where no wall tells the distance, is honestly metres out.
+pub const JUMP_SIGMAS: f64 = 3.0;
 
 pub fn specs() -> Vec<LeafSpec> {
     vec![LeafSpec {
@@ -27,7 +31,8 @@ pub fn specs() -> Vec<LeafSpec> {
               is not there, locates it in the image, and replaces the pose estimate by the pose the \
               sighting gives (distance, aspect, bearing and the pan angle, with the landmark's pose from \
               the prior map). Fails, saying so, when the landmark is not found, or only where it would \
-              move the estimate further than `max_jump_m`.",
+              move the estimate further than `max_jump_m` or, when more, 3 σ of its position \
+              uncertainty.",
         params: &const {
             [
                 ParamSpec {
@@ -60,7 +65,7 @@ pub fn specs() -> Vec<LeafSpec> {
                     ty: ValueType::Float,
                     unit: "m",
                     default: Some(Literal::Float(2.5)),
-                    doc: "a sighting that moves the estimate further than this is taken for a false one",
+                    doc: "a sighting that moves the estimate further than this (or 3 σ of its position uncertainty, when more) is taken for a false one",
                 },
             ]
         },
@@ -164,6 +169,7 @@ impl Leaf for Calibrate {
             },
         };
         let correction = ctx.shared.pose_correction;
+        let position_sd_m = ctx.shared.position_sd_m;
         let prior_landmark = ctx.shared.prior.as_ref().and_then(|p| p.landmark(&id)).cloned();
         let Some(robot) = ctx.robot.as_deref_mut() else {
             ctx.say("no robot is attached to this run");
@@ -171,8 +177,12 @@ impl Leaf for Calibrate {
         };
         let result = (|| -> Result<Option<(Calibration, Isometry2<f64>)>, String> {
             robot.drive().stop().map_err(|e| e.to_string())?;
-            let odometry = robot.drive().odometry().map_err(|e| e.to_string())?.pose;
+            let reading = robot.drive().odometry().map_err(|e| e.to_string())?;
+            let odometry = reading.pose;
             let estimate = correction * odometry;
+            let sd =
+                position_sd_m.unwrap_or(robot.profile().odometry.error_fraction * reading.distance_m.abs());
+            let max_jump = max_jump.max(JUMP_SIGMAS * sd);
             let pan_limits = (robot.profile().pan.min_angle, robot.profile().pan.max_angle);
             if self.state.is_none() {
                 let Some(landmark) = prior_landmark.clone() else {
@@ -215,7 +225,7 @@ impl Leaf for Calibrate {
             let Some(next) = state.pans.pop() else {
                 let refused = match state.refused {
                     0 => String::new(),
-                    n => format!(" ({n} sightings refused: more than {max_jump} m from the estimate)"),
+                    n => format!(" ({n} sightings refused: more than {max_jump:.2} m from the estimate)"),
                 };
                 return Err(format!(
                     "landmark {} not found: looked {scan:.0}° either side of where it should be{refused}",
