@@ -36,6 +36,10 @@ pub struct Shared {
     /// The standard deviation of the pose estimate's position, metres, when a localizer keeps
     /// one (`localize`); without, dead reckoning's e·(distance driven) stands for it.
     pub position_sd_m: Option<f64>,
+    /// A position uncertainty, metres (1 σ), that what the robot senses says the estimate has at
+    /// least: `navigate` sets it when the goal lies inside something sensed where the prior map
+    /// has floor; `localize` widens its filter to it and clears it.
+    pub pose_doubt_m: Option<f64>,
     /// The last self-calibration (`calibrate`), and how many there were.
     pub calibration: Option<Calibration>,
     pub calibrations: u32,

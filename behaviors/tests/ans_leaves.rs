@@ -16,7 +16,7 @@ use sparta_drivers::{DriveBase, Profile, Robot, World};
 
 mod common;
 
-use Status::{Failure, Success};
+use Status::{Failure, Running, Success};
 use common::*;
 
 // ---------------------------------------------------------------------------------------------
@@ -467,6 +467,30 @@ fn localize_trusts_the_start_pose_until_the_robot_drives() {
 }
 
 #[test]
+fn localize_takes_back_an_estimate_it_was_sure_of_once_told_to_doubt_it() {
+    // The drive above, 30 cycles, with the estimate 1 m off: the side walls keep σ at about a
+    // centimetre, so the end wall's readings, 0.9 m off what the estimate predicts, are refused
+    // as an obstacle nobody mapped, and the error stays (0.9 m, then 0.76 m after 5 more
+    // cycles). Told the estimate is worth 1 m (what `navigate` does when the goal turns out
+    // walled off), the next cycle lets them in: 1.6 cm.
+    let displaced = || {
+        let mut run = Localizing::new();
+        run.shared.pose_correction = Isometry2::new(Vector2::new(1.0, 0.0), 0.0);
+        run.cycles(30, 0.3);
+        run
+    };
+    let mut run = displaced();
+    let stuck = run.error();
+    run.cycles(5, 0.0);
+    assert!(run.error() > 0.5, "error {stuck:.3} m → {:.3} m undoubted", run.error());
+    let mut run = displaced();
+    run.shared.pose_doubt_m = Some(1.0);
+    let (_, sd) = run.cycles(1, 0.0)[0];
+    assert!(run.shared.pose_doubt_m.is_none(), "the doubt is taken once");
+    assert!(run.error() < 0.05, "error {stuck:.3} m → {:.3} m doubted (σ {sd:.3} m)", run.error());
+}
+
+#[test]
 fn localize_fails_with_a_note_without_a_prior_map_or_a_scan() {
     let world = room(6.0, 4.0, (1.0, 2.0, 0.0), 0.0);
     let mut sim = Sim::new(world.clone(), Profile::sparta(), 3);
@@ -692,6 +716,45 @@ fn navigate_gives_up_with_a_note_on_an_enclosed_goal_after_its_patience() {
     assert!(stats.distance_m < 1e-9, "it waited in place, drove {} m", stats.distance_m);
     assert_eq!(stats.collisions, 0);
     assert_eq!(d.bb.get_by_name("path_length_m"), Some(&Value::Float(-1.0)));
+}
+
+#[test]
+fn navigate_doubts_the_pose_estimate_when_the_goal_turns_out_inside_a_wall() {
+    // A 10 × 4 m corridor; the robot at (5, 2) heading east, its estimate 1.2 m short (a
+    // localizer sure of it to 5 cm), bound for (8.8, 2), 1.2 m from the east wall. From 3.4 m
+    // off the end wall is heard where the estimate puts the goal. The prior map has floor there:
+    // navigate says the estimate is as uncertain as dead reckoning (15 % of the distance driven),
+    // for `localize` to widen to, and stands that cycle.
+    let world = room(10.0, 4.0, (5.0, 2.0, 0.0), 0.15);
+    let mut bench = Bench::new();
+    let mut leaves: Vec<Box<dyn Leaf>> = ["sense", "fuse", "assess"].map(|n| bench.leaf(n, vec![])).into();
+    let v_max = bench.key("v_max_mps", ValueType::Float);
+    let goal = Input::Literal(Value::Numbers(vec![8.8, 2.0, 0.0]));
+    let mut navigate = bench.leaf("navigate", vec![("goal", goal), ("speed_mps", Input::Key(v_max))]);
+    let mut bb = bench.blackboard();
+    let mut shared = with_prior(&world);
+    shared.pose_correction = Isometry2::new(Vector2::new(-1.2, 0.0), 0.0);
+    shared.position_sd_m = Some(0.05);
+    let mut sim = Sim::new(world, Profile::sparta(), 5);
+    let mut dt = 0.0;
+    for tick in 0..60 {
+        let now = sim.time();
+        for leaf in &mut leaves {
+            assert_eq!(tick_at(&mut **leaf, &mut bb, &mut shared, Some(&mut sim), dt, false, now).0, Success);
+        }
+        let (status, note) = tick_at(&mut *navigate, &mut bb, &mut shared, Some(&mut sim), dt, tick > 0, now);
+        assert_eq!(status, Running, "tick {tick}: {note:?}");
+        if let Some(sd) = shared.pose_doubt_m {
+            let note = note.unwrap_or_default();
+            assert!(note.contains("lies in something sensed where the prior map has floor"), "{note}");
+            let driven = sim.odometry().unwrap().distance_m;
+            assert!(close(sd, 0.15 * driven, 1e-9) && driven > 0.5, "σ {sd:.3} m after {driven:.2} m");
+            assert!(sim.true_pose().translation.x > 10.0 - 3.4 - 0.2, "it doubted before hearing the wall");
+            return;
+        }
+        dt = sim.end_cycle();
+    }
+    panic!("never doubted the estimate; the robot is at {:?}", sim.true_pose());
 }
 
 #[test]

@@ -81,6 +81,9 @@ impl Leaf for Localize {
         let scene = self.scene.get_or_insert_with(|| prior.scene());
         let filter = self.filter.get_or_insert_with(|| PoseFilter::new(&profile, gate));
         filter.gate_sigmas = gate;
+        if let Some(sd) = ctx.shared.pose_doubt_m.take() {
+            filter.widen_position(sd);
+        }
         let Some(scan) = ctx.shared.scan.as_mut() else {
             ctx.say("no scan: run `sense` first");
             return Status::Failure;

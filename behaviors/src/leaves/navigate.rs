@@ -254,6 +254,8 @@ struct State {
     lane_wait_s: f64,
     /// When a walker was last seen walking away from where the path enters a lane.
     walked_by: Option<f64>,
+    /// Whether the pose estimate was doubted on this goal (its goal sensed walled off).
+    doubted: bool,
 }
 
 struct Navigate {
@@ -440,6 +442,7 @@ impl Leaf for Navigate {
             ctx.say(super::NO_MAP);
             return self.finish(ctx, Status::Failure);
         };
+        let goal_stands_free = what_stands.grid.index_of(goal_at).is_none_or(|k| what_stands.free(k));
         // Every command from here on is checked against the walkers ([`Guard`]).
         self.guard = Some((
             Guard::new(walkers.clone(), what_stands, &profile, odo.motion(), p.speed.max(GUARD_MIN_TOP_MPS)),
@@ -459,6 +462,26 @@ impl Leaf for Navigate {
         let cut_off = path.is_none()
             || (!goal_free && end_reached)
             || path_length > DETOUR_FACTOR * to_goal + DETOUR_SLACK_M;
+        // A goal inside something sensed where the prior map has floor: an obstacle nobody
+        // mapped standing on it, or — the robot stands short of it or past it — a pose estimate
+        // out by as much. Dead reckoning's own uncertainty is what the estimate is worth then;
+        // `localize` widens to it, and the readings it refused put the estimate right.
+        // (Once a goal: an obstacle that does stand on it is left to the target zone.)
+        if cut_off && !self.state.doubted && !goal_stands_free && prior_free(ctx, goal_at, factor, inflation)
+        {
+            self.state.doubted = true;
+            let sd = profile.odometry.error_fraction * odo.distance_m.abs();
+            if ctx.shared.position_sd(&profile, odo.distance_m) < sd {
+                ctx.shared.pose_doubt_m = Some(sd);
+                ctx.say(format!(
+                    "the goal at ({:.2}, {:.2}) lies in something sensed where the prior map has floor: \
+                     the pose estimate is taken to be as uncertain as dead reckoning, {sd:.2} m",
+                    goal_at.x, goal_at.y
+                ));
+                // Stand for the cycle that puts the estimate right before planning on it.
+                return command(self, ctx, 0.0, 0.0);
+            }
+        }
         let sigma = ctx.shared.position_sd(&profile, odo.distance_m);
         if cut_off && p.zone_sigmas > 0.0 && to_goal <= p.zone_sigmas * sigma {
             ctx.bb.set(self.keys.blocked, Value::Bool(true));
@@ -642,6 +665,14 @@ fn wait_at_lane(
     }
     leaf.state.lane_wait_s += dt;
     Some(command(leaf, ctx, 0.0, 0.0))
+}
+
+/// Whether `goal` lies clear of the prior map's obstacles by `inflation`, on the planning cells
+/// (`factor` × the map's).
+fn prior_free(ctx: &mut TickCtx<'_>, goal: P2, factor: usize, inflation: f64) -> bool {
+    let Some((_, prior, _)) = ctx.shared.nav_prior_known() else { return false };
+    let prior = CostMap::new(&prior.coarsened_max(factor), None, inflation);
+    prior.grid.index_of(goal).is_some_and(|k| prior.free(k))
 }
 
 /// Whether a walker of `walkers` is within [`MOVER_CLOSE_M`] of `here`.

@@ -99,6 +99,17 @@ impl PoseFilter {
         (self.cov[(0, 0)] + self.cov[(1, 1)]).max(0.0).sqrt()
     }
 
+    /// Widen the position uncertainty to at least `sd` metres (1 σ, as [`Self::position_sd`]):
+    /// what the estimate gains on x and y alike, its correlations kept. For an estimate the
+    /// sensors contradict, so that the gate lets in the readings that put it right.
+    pub fn widen_position(&mut self, sd: f64) {
+        let short = sd * sd - (self.cov[(0, 0)] + self.cov[(1, 1)]);
+        if short > 0.0 {
+            self.cov[(0, 0)] += 0.5 * short;
+            self.cov[(1, 1)] += 0.5 * short;
+        }
+    }
+
     /// Account for the motion odometry reports since the last call (`odometry` in the odometry
     /// frame; `pose` the estimate after it): grow the covariance, and return the rigid motion
     /// (world frame) that corrects the estimate for the learnt scale error and drift.
@@ -415,5 +426,23 @@ mod tests {
         assert_eq!(used(3.81), 0);
         // Clear of the corner the same beam sees the north wall, and is used.
         assert_eq!(used(2.5), 1);
+    }
+    #[test]
+    fn widening_raises_the_position_uncertainty_to_what_is_asked_and_never_lowers_it() {
+        let p = Profile::sparta();
+        let mut f = filter_with(&p, 0.01, 1e-4);
+        f.cov[(0, 1)] = 0.004;
+        f.cov[(1, 0)] = 0.004;
+        // σ = √(0.01 + 0.01) = 0.141 m; to 1 m: each axis gains (1 − 0.02) / 2 = 0.49.
+        f.widen_position(1.0);
+        assert!((f.cov[(0, 0)] - 0.5).abs() < 1e-12 && (f.cov[(1, 1)] - 0.5).abs() < 1e-12);
+        assert!((f.position_sd() - 1.0).abs() < 1e-12);
+        // The correlations, the heading and the odometry errors are left as they were.
+        assert_eq!((f.cov[(0, 1)], f.cov[(2, 2)]), (0.004, 1e-4));
+        assert_eq!(f.cov[(3, 3)], PoseFilter::new(&p, 3.0).cov[(3, 3)]);
+        // Asked for less than it has: nothing changes.
+        let before = f.cov;
+        f.widen_position(0.5);
+        assert_eq!(f.cov, before);
     }
 }
