@@ -126,28 +126,62 @@ fn calibrate_names_a_landmark_the_prior_map_does_not_have() {
 }
 
 #[test]
-fn a_sighting_metres_from_the_estimate_is_taken_only_when_the_estimate_is_that_uncertain() {
+fn a_sighting_metres_from_the_estimate_is_taken_when_the_estimate_is_that_uncertain_or_two_agree() {
     // 3.45 m from L1 on its axis; dead reckoning has put the robot 2.8 m on, 0.65 m from the
     // wall (a corridor's length with no wall across it to tell the distance). The sighting would
-    // move the estimate 2.8 m: more than `max_jump_m` (2.5 m), so it is taken for a false one
-    // while the estimate claims 0.5 m; at 1.5 m (3 σ = 4.5 m) it is the landmark.
-    for (sd, calibrated) in [(0.5, false), (1.5, true)] {
+    // move the estimate 2.8 m: more than `max_jump_m` (2.5 m). One look, with the estimate
+    // claiming σ = 0.5 m, is taken for a false sighting; at σ = 1.5 m (3 σ = 4.5 m) it is the
+    // landmark; and a scan whose looks 20° apart both see it, agreeing on the pose, is too.
+    for (sd, scan, calibrated) in [(0.5, 0.0, false), (1.5, 0.0, true), (0.5, 20.0, true)] {
         let world = lab((6.5, 4.0, 0.0));
         let mut sim = Sim::new(world.clone(), Profile::sparta(), 7);
         let mut shared = drifted(&world, &mut sim, 2.8, 0.0, 0.0);
         shared.position_sd_m = Some(sd);
         let mut bench = Bench::new();
-        let mut leaf = bench.leaf("calibrate", vec![("scan_deg", float(20.0))]);
+        let mut leaf = bench.leaf("calibrate", vec![("scan_deg", float(scan))]);
         let (status, note, _) = run(&mut bench, &mut *leaf, &mut sim, &mut shared);
         let note = note.unwrap_or_default();
         let (dp, _) = estimate_error(&mut sim, &shared);
+        let case = format!("σ = {sd} m, scan {scan}°");
         if calibrated {
-            assert_eq!(status, Status::Success, "σ = {sd} m: {note}");
-            assert!(dp < 0.05, "σ = {sd} m: the estimate is {dp:.3} m off");
+            assert_eq!(status, Status::Success, "{case}: {note}");
+            assert!(dp < 0.05, "{case}: the estimate is {dp:.3} m off");
         } else {
-            assert_eq!(status, Status::Failure, "σ = {sd} m: {note}");
-            assert!(note.contains("refused: more than 2.50 m from the estimate"), "{note}");
-            assert!(dp > 2.7, "σ = {sd} m: the estimate moved to {dp:.3} m off");
+            assert_eq!(status, Status::Failure, "{case}: {note}");
+            assert!(note.contains("(1 sightings refused: more than 2.50 m from the estimate)"), "{note}");
+            assert!(dp > 2.7, "{case}: the estimate moved to {dp:.3} m off");
+        }
+    }
+}
+
+#[test]
+fn agreeing_sightings_are_not_taken_when_a_landmark_like_it_explains_them_better() {
+    // The robot at (6.5, 4) sees L1 ahead; its estimate is 2.8 m north, where a landmark of the
+    // same look, L1b, hangs on the east wall 2.8 m north of L1. Seen as L1b, the sighting puts
+    // the robot where the estimate says; seen as L1, 2.8 m away. So it is refused, however
+    // many looks agree; without L1b it is taken.
+    for twin in [true, false] {
+        let mut world = lab((6.5, 4.0, 0.0));
+        if twin {
+            let mut l1b = world.landmarks[0].clone();
+            l1b.id = "L1b".into();
+            l1b.position.y += 2.8;
+            world.landmarks.push(l1b);
+        }
+        let mut sim = Sim::new(world.clone(), Profile::sparta(), 8);
+        let mut shared = drifted(&world, &mut sim, 0.0, 2.8, 0.0);
+        shared.position_sd_m = Some(0.3);
+        let mut bench = Bench::new();
+        let mut leaf = bench.leaf("calibrate", vec![("landmark", text("L1")), ("scan_deg", float(40.0))]);
+        let (status, note, _) = run(&mut bench, &mut *leaf, &mut sim, &mut shared);
+        let note = note.unwrap_or_default();
+        if twin {
+            assert_eq!(status, Status::Failure, "with L1b: {note}");
+            assert!(note.contains("(2 sightings refused"), "both looks saw it: {note}");
+        } else {
+            assert_eq!(status, Status::Success, "without L1b: {note}");
+            let (dp, _) = estimate_error(&mut sim, &shared);
+            assert!(dp < 0.05, "the estimate is {dp:.3} m off");
         }
     }
 }

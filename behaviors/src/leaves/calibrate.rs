@@ -30,9 +30,12 @@ pub fn specs() -> Vec<LeafSpec> {
               be by the pose estimate, scans `step_deg` at a time up to `scan_deg` either side when it \
               is not there, locates it in the image, and replaces the pose estimate by the pose the \
               sighting gives (distance, aspect, bearing and the pan angle, with the landmark's pose from \
-              the prior map). Fails, saying so, when the landmark is not found, or only where it would \
-              move the estimate further than `max_jump_m` or, when more, 3 σ of its position \
-              uncertainty.",
+              the prior map). A sighting that would move the estimate further than `max_jump_m` (or, \
+              when more, 3 σ of its position uncertainty) is taken only when two looks agree on the \
+              pose (within 0.1 m and 2°), the robot there stands on the prior map's floor, and no \
+              other landmark of the same look explains it with a pose nearer the estimate. Fails, \
+              saying so, when the landmark is not found, or only where it would move the estimate \
+              further than that.",
         params: &const {
             [
                 ParamSpec {
@@ -65,7 +68,7 @@ pub fn specs() -> Vec<LeafSpec> {
                     ty: ValueType::Float,
                     unit: "m",
                     default: Some(Literal::Float(2.5)),
-                    doc: "a sighting that moves the estimate further than this (or 3 σ of its position uncertainty, when more) is taken for a false one",
+                    doc: "a sighting that moves the estimate further than this (or 3 σ of its position uncertainty, when more) is taken for a false one, unless two agree",
                 },
             ]
         },
@@ -116,6 +119,8 @@ struct Looking {
     waited: u32,
     /// Sightings refused as too far from the estimate.
     refused: u32,
+    /// The pose the last of them gave, when it was one the prior map allows ([`plausible`]).
+    refused_pose: Option<Isometry2<f64>>,
 }
 
 struct Calibrate {
@@ -125,6 +130,42 @@ struct Calibrate {
     max_jump: Input,
     keys: [Key; 4],
     state: Option<Looking>,
+}
+
+/// Two sightings agree on a pose within this, metres and radians.
+const AGREE_M: f64 = 0.1;
+const AGREE_RAD: f64 = 2.0 * std::f64::consts::PI / 180.0;
+
+/// Whether two poses agree within [`AGREE_M`] and [`AGREE_RAD`].
+fn agree(a: &Isometry2<f64>, b: &Isometry2<f64>) -> bool {
+    (a.translation.vector - b.translation.vector).norm() <= AGREE_M
+        && wrap_angle(a.rotation.angle() - b.rotation.angle()).abs() <= AGREE_RAD
+}
+
+/// Whether `pose`, what `sighting` of `landmark` gives, is one the prior map allows: the robot
+/// (of radius `radius`) standing on its floor, clear of the walls and of every known obstacle,
+/// and no other landmark of the map of the same look explaining the sighting with a pose nearer
+/// the estimate.
+fn plausible(
+    prior: &crate::nav::PriorMap,
+    landmark: &sparta_drivers::world::Landmark,
+    sighting: &Sighting,
+    pose: &Isometry2<f64>,
+    estimate: &Isometry2<f64>,
+    radius: f64,
+) -> bool {
+    let at = sparta_drivers::geometry::P2::from(pose.translation.vector);
+    let inside = (prior.min.x..=prior.max.x).contains(&at.x) && (prior.min.y..=prior.max.y).contains(&at.y);
+    if !inside || prior.scene().clearance(at) < radius {
+        return false;
+    }
+    let jump = |p: &Isometry2<f64>| (p.translation.vector - estimate.translation.vector).norm();
+    let own = jump(pose);
+    prior
+        .landmarks
+        .iter()
+        .filter(|l| l.id != landmark.id && l.geometry == landmark.geometry)
+        .all(|other| jump(&pose_from_sighting(&LandmarkPose::from(other), sighting)) > own)
 }
 
 /// The pan angles of a scan round `centre`: the centre, then `step` either side by turns, out
@@ -170,6 +211,7 @@ impl Leaf for Calibrate {
         };
         let correction = ctx.shared.pose_correction;
         let position_sd_m = ctx.shared.position_sd_m;
+        let prior = ctx.shared.prior.as_ref();
         let prior_landmark = ctx.shared.prior.as_ref().and_then(|p| p.landmark(&id)).cloned();
         let Some(robot) = ctx.robot.as_deref_mut() else {
             ctx.say("no robot is attached to this run");
@@ -195,7 +237,8 @@ impl Leaf for Calibrate {
                 pans.reverse();
                 let target = pans.pop().unwrap_or(centre);
                 robot.pan().command(target).map_err(|e| e.to_string())?;
-                self.state = Some(Looking { landmark, pans, target, waited: 0, refused: 0 });
+                self.state =
+                    Some(Looking { landmark, pans, target, waited: 0, refused: 0, refused_pose: None });
                 return Ok(None);
             }
             let Some(state) = self.state.as_mut() else { return Ok(None) };
@@ -216,11 +259,25 @@ impl Leaf for Calibrate {
                     Sighting { distance_m: d.distance_m, aspect: d.aspect, bearing: d.bearing, pan: angle };
                 let pose = pose_from_sighting(&LandmarkPose::from(&state.landmark), &sighting);
                 let jump = (pose.translation.vector - estimate.translation.vector).norm();
-                if jump <= max_jump {
+                // Farther than that, two sightings from different pans that agree on a pose the
+                // prior map allows are the landmark, and the estimate was out by that much.
+                let allowed = prior.is_some_and(|p| {
+                    plausible(
+                        p,
+                        &state.landmark,
+                        &sighting,
+                        &pose,
+                        &estimate,
+                        robot.profile().drive.robot_radius_m,
+                    )
+                });
+                let agreed = allowed && state.refused_pose.is_some_and(|q| agree(&q, &pose));
+                if jump <= max_jump || agreed {
                     let calibration = Calibration { landmark: state.landmark.id.clone(), sighting, pose };
                     return Ok(Some((calibration, odometry)));
                 }
                 state.refused += 1;
+                state.refused_pose = allowed.then_some(pose);
             }
             let Some(next) = state.pans.pop() else {
                 let refused = match state.refused {
