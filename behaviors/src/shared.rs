@@ -109,9 +109,9 @@ impl Shared {
     }
 
     /// The 1 σ of the pose estimate's position, metres: `localize`'s when it keeps one, else dead
-    /// reckoning's e · `distance_driven_m` (the profile's odometry error fraction).
+    /// reckoning's ([`dead_reckoning_sd`]).
     pub fn position_sd(&self, profile: &sparta_drivers::Profile, distance_driven_m: f64) -> f64 {
-        self.position_sd_m.unwrap_or(profile.odometry.error_fraction * distance_driven_m.abs())
+        self.position_sd_m.unwrap_or_else(|| dead_reckoning_sd(profile, distance_driven_m))
     }
 
     /// The target zone of the leg under way (SPEC §5, ch. 6) for a pose estimate whose position
@@ -277,6 +277,12 @@ impl Shared {
         self.nav_map()?;
         self.nav.as_ref().map(|v| (&v.grid, &v.prior, &v.known))
     }
+}
+
+/// Dead reckoning's own 1 σ position uncertainty after `distance_driven_m`: e · the distance
+/// (e, the profile's odometry error fraction).
+pub fn dead_reckoning_sd(profile: &sparta_drivers::Profile, distance_driven_m: f64) -> f64 {
+    profile.odometry.error_fraction * distance_driven_m.abs()
 }
 
 /// Every sonar echo of `scan` within the range limit, as what it measured.

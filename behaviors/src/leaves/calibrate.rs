@@ -210,9 +210,9 @@ impl Leaf for Calibrate {
             },
         };
         let correction = ctx.shared.pose_correction;
-        let position_sd_m = ctx.shared.position_sd_m;
-        let prior = ctx.shared.prior.as_ref();
-        let prior_landmark = ctx.shared.prior.as_ref().and_then(|p| p.landmark(&id)).cloned();
+        let shared = &*ctx.shared;
+        let prior = shared.prior.as_ref();
+        let prior_landmark = prior.and_then(|p| p.landmark(&id)).cloned();
         let Some(robot) = ctx.robot.as_deref_mut() else {
             ctx.say("no robot is attached to this run");
             return Status::Failure;
@@ -222,9 +222,8 @@ impl Leaf for Calibrate {
             let reading = robot.drive().odometry().map_err(|e| e.to_string())?;
             let odometry = reading.pose;
             let estimate = correction * odometry;
-            let sd =
-                position_sd_m.unwrap_or(robot.profile().odometry.error_fraction * reading.distance_m.abs());
-            let max_jump = max_jump.max(JUMP_SIGMAS * sd);
+            let max_jump =
+                max_jump.max(JUMP_SIGMAS * shared.position_sd(robot.profile(), reading.distance_m));
             let pan_limits = (robot.profile().pan.min_angle, robot.profile().pan.max_angle);
             if self.state.is_none() {
                 let Some(landmark) = prior_landmark.clone() else {

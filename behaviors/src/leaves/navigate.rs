@@ -52,6 +52,7 @@ use crate::nav::costmap::OCCUPIED;
 use crate::nav::lanes::crossing_ahead;
 use crate::nav::movers::MoverTracker;
 use crate::nav::{CostMap, Guard, lookahead_point, path_cost, plan, rest_of, steer};
+use crate::shared::dead_reckoning_sd;
 use crate::status::Status;
 
 /// Turn gain at the goal (1/s per radian of heading error).
@@ -254,8 +255,9 @@ struct State {
     lane_wait_s: f64,
     /// When a walker was last seen walking away from where the path enters a lane.
     walked_by: Option<f64>,
-    /// Whether the pose estimate was doubted on this goal (its goal sensed walled off).
-    doubted: bool,
+    /// Whether a goal sensed walled off was checked against the prior map, to doubt the pose
+    /// estimate by (once a goal: the prior map does not change).
+    doubt_checked: bool,
 }
 
 struct Navigate {
@@ -467,11 +469,12 @@ impl Leaf for Navigate {
         // out by as much. Dead reckoning's own uncertainty is what the estimate is worth then;
         // `localize` widens to it, and the readings it refused put the estimate right.
         // (Once a goal: an obstacle that does stand on it is left to the target zone.)
-        if cut_off && !self.state.doubted && !goal_stands_free && prior_free(ctx, goal_at, factor, inflation)
-        {
-            self.state.doubted = true;
-            let sd = profile.odometry.error_fraction * odo.distance_m.abs();
-            if ctx.shared.position_sd(&profile, odo.distance_m) < sd {
+        if cut_off && !self.state.doubt_checked && !goal_stands_free {
+            self.state.doubt_checked = true;
+            let sd = dead_reckoning_sd(&profile, odo.distance_m);
+            if prior_free(ctx, goal_at, factor, inflation)
+                && ctx.shared.position_sd(&profile, odo.distance_m) < sd
+            {
                 ctx.shared.pose_doubt_m = Some(sd);
                 ctx.say(format!(
                     "the goal at ({:.2}, {:.2}) lies in something sensed where the prior map has floor: \
