@@ -4,12 +4,18 @@
 //! Sonar gives a walker's heading late and badly. A track's first velocities come from two or
 //! three blobs, each on the side of the person the beam happened to hear, and swing 40–60° off
 //! the way the person walks; a robot that dodges along such a heading steps into the person's
-//! path. Once the robot has followed a walker for [`SETTLED_S`] along a straight line, that line
-//! is the lane: it is remembered as points [`SPACING_M`] apart, each with the lane's axis (a
-//! line, not a direction — the walker comes back). A walker tracked later within [`NEAR_M`] of
-//! a remembered point, moving within [`STEER_DEG`] of its axis, is taken to walk the lane:
-//! along its axis, the way it was going, at the speed it was tracked at ([`Lanes::steer`]).
-//! A walker crossing a lane (at more than [`STEER_DEG`] to it) keeps its own heading.
+//! path. Once the robot has followed a walker for [`SETTLED_S`] along a straight line, heard
+//! it just now, and it stands on the prior map's floor, that line is the lane: it is remembered
+//! as points [`SPACING_M`] apart, each with the lane's axis (a line, not a direction — the walker
+//! comes back), where the walker is and on along the line only as far as the line is known
+//! across to [`KNOWN_ACROSS_M`] (at most [`EXTEND_M`]). A walker coasting unheard behind
+//! something, or a heading a few degrees off carried on for metres, left lanes where nobody
+//! walks: over seeds 0–9 of five worlds with walkers, 26 % of the points remembered lay on a
+//! path something walked; 35 % now (`lanes` in `sparta run --json`; README, Hybrid navigation).
+//! A walker tracked later within [`NEAR_M`] of a remembered point, moving within [`STEER_DEG`]
+//! of its axis, is taken to walk the lane: along its axis, the way it was going, at the speed it
+//! was tracked at ([`Lanes::steer`]). A walker crossing a lane (at more than [`STEER_DEG`] to
+//! it) keeps its own heading.
 
 use sparta_drivers::geometry::{P2, V2};
 
@@ -24,11 +30,16 @@ pub const SETTLED_S: f64 = 2.0;
 const SLOWEST_MPS: f64 = 0.2;
 /// How far a lane is taken to go on beyond where its walker was seen, metres.
 pub const EXTEND_M: f64 = 4.0;
+/// A lane goes on beyond where its walker was seen only as far as its line is known across to
+/// within this (one standard error of the heading), metres.
+const KNOWN_ACROSS_M: f64 = 0.3;
 /// The largest uncertainty (one standard error) of a settled track's heading, degrees.
 const HEADING_SD_DEG: f64 = 15.0;
 /// A lane is remembered as points at least this far apart: a point nearer one already
 /// remembered (along the same way) is not added, metres.
 pub const SPACING_M: f64 = 0.5;
+/// ... nearer than this, to within rounding: the steps along a line are [`SPACING_M`] apart.
+const NEW_POINT_M: f64 = 0.99 * SPACING_M;
 /// A walker this near a remembered point walks its lane (if its heading agrees), metres.
 pub const NEAR_M: f64 = 0.8;
 /// The most a walker's tracked heading may be off a lane's axis for it to walk the lane, degrees.
@@ -54,14 +65,19 @@ impl Lanes {
     /// [`EXTEND_M`] at most, up to where `prior` (the prior map, 1 = obstacle) stops it — a
     /// person walking a ward's length was seen along only part of it.
     pub fn learn(&mut self, tracker: &MoverTracker, now: f64, prior: Option<&Grid>) {
-        for (at, v) in tracker.settled(now, SETTLED_S, SLOWEST_MPS, HEADING_SD_DEG.to_radians()) {
+        let blocked = |p: P2| prior.is_some_and(|g| g.index_of(p).is_none_or(|c| g.cells[c] >= 0.5));
+        for (at, v, sd) in tracker.settled(now, SETTLED_S, SLOWEST_MPS, HEADING_SD_DEG.to_radians()) {
+            if blocked(at) {
+                continue;
+            }
             let axis = v.normalize();
             self.remember(at, axis);
+            let extend = EXTEND_M.min(KNOWN_ACROSS_M / sd.tan().max(1e-6));
             for way in [1.0, -1.0] {
-                let steps = (EXTEND_M / SPACING_M).round() as usize;
+                let steps = (extend / SPACING_M).round() as usize;
                 for k in 1..=steps {
                     let p = at + axis * (way * SPACING_M * k as f64);
-                    if prior.is_some_and(|g| g.index_of(p).is_none_or(|c| g.cells[c] >= 0.5)) {
+                    if blocked(p) {
                         break;
                     }
                     self.remember(p, axis);
@@ -73,7 +89,7 @@ impl Lanes {
     /// Add a point of a lane along `axis` at `at`, unless one of the same lane is near.
     fn remember(&mut self, at: P2, axis: V2) {
         let known =
-            self.points.iter().any(|p| (p.at - at).norm() < SPACING_M && p.axis.dot(&axis).abs() > 0.9);
+            self.points.iter().any(|p| (p.at - at).norm() < NEW_POINT_M && p.axis.dot(&axis).abs() > 0.9);
         if !known {
             self.points.push(LanePoint { at, axis });
         }
@@ -321,7 +337,8 @@ mod tests {
     fn a_walk_followed_for_two_seconds_is_remembered_on_along_its_line_up_to_what_stops_it() {
         // West along y = 4 at 0.45 m/s from x = 6, followed 2.5 s; a wall of the prior map at
         // x ≤ 1 (cells of 0.5 m: the first cell free of it is x ∈ [1, 1.5]).
-        let tracker = tracker_of(P2::new(6.0, 4.0), V2::new(-0.45, 0.0), 2.5, 0.2);
+        // Blobs 5 cm either side of the line: the heading is known well enough to go on 4 m.
+        let tracker = tracker_of(P2::new(6.0, 4.0), V2::new(-0.45, 0.0), 2.5, 0.05);
         let mut prior = Grid::new(P2::new(0.0, 0.0), 0.5, 36, 16, 0.0);
         for j in 0..16 {
             for i in 0..2 {
@@ -337,11 +354,8 @@ mod tests {
         assert!((1.0..1.5).contains(&lo), "{xs:?}");
         let mut sorted = xs.clone();
         sorted.sort_by(f64::total_cmp);
-        // At least SPACING_M apart (a step that lands a hair nearer than that is left out).
-        assert!(
-            sorted.windows(2).all(|w| (SPACING_M - 0.01..=2.0 * SPACING_M + 0.01).contains(&(w[1] - w[0]))),
-            "{sorted:?}"
-        );
+        // SPACING_M apart.
+        assert!(sorted.windows(2).all(|w| (w[1] - w[0] - SPACING_M).abs() < 0.01), "{sorted:?}");
         // Along the line (the fit of a wobbly walk is off by a few degrees).
         assert!(
             lanes.points.iter().all(|p| (p.at.y - 4.0).abs() < 0.2 && p.axis.x.abs() > 0.99),
@@ -363,6 +377,40 @@ mod tests {
         // Blobs 1 m either side of the line leave the heading uncertain by more than 15°.
         lanes.learn(&tracker_of(P2::new(6.0, 4.0), V2::new(-0.45, 0.0), 2.5, 1.0), 2.5, None);
         assert!(lanes.points.is_empty());
+    }
+
+    #[test]
+    fn a_lane_goes_on_beyond_its_walk_only_as_far_as_its_line_is_known_across() {
+        // The same walk west along y = 4, its blobs 0.3 m either side of the line: the heading
+        // is known to ten degrees or so, not to one or two.
+        let tracker = tracker_of(P2::new(6.0, 4.0), V2::new(-0.45, 0.0), 2.5, 0.3);
+        let settled = tracker.settled(2.5, SETTLED_S, SLOWEST_MPS, HEADING_SD_DEG.to_radians());
+        let sd = settled[0].2;
+        let reach = KNOWN_ACROSS_M / sd.tan();
+        assert!((0.5..EXTEND_M - 1.0).contains(&reach), "σ {:.2}°: {reach:.2} m", sd.to_degrees());
+        let mut lanes = Lanes::default();
+        lanes.learn(&tracker, 2.5, None);
+        let xs: Vec<f64> = lanes.points.iter().map(|p| p.at.x).collect();
+        let (lo, hi) = xs.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
+        // Steps of SPACING_M, as many as the reach rounds to, either side of x = 4.875.
+        let last = (reach / SPACING_M).round() * SPACING_M;
+        assert!((hi - 4.875 - last).abs() < 0.05, "reach {reach:.2}: {xs:?}");
+        assert!((4.875 - lo - last).abs() < 0.05, "reach {reach:.2}: {xs:?}");
+    }
+
+    #[test]
+    fn a_walker_tracked_inside_what_the_prior_map_has_standing_leaves_no_lane() {
+        // The walk of the first test, ending inside a block of the prior map at x ∈ [4.5, 5.5].
+        let tracker = tracker_of(P2::new(6.0, 4.0), V2::new(-0.45, 0.0), 2.5, 0.2);
+        let mut prior = Grid::new(P2::new(0.0, 0.0), 0.5, 36, 16, 0.0);
+        for j in 0..16 {
+            for i in 9..11 {
+                prior.set(i, j, 1.0);
+            }
+        }
+        let mut lanes = Lanes::default();
+        lanes.learn(&tracker, 2.5, Some(&prior));
+        assert!(lanes.points.is_empty(), "{:?}", lanes.points);
     }
 
     /// A straight path from `a` to `b`.

@@ -155,6 +155,9 @@ const GATE_GROWTH_MPS: f64 = 0.3;
 const MAX_SPEED_MPS: f64 = 1.0;
 /// Blobs a track needs before its velocity counts.
 const CONFIRM_HITS: u32 = 3;
+/// A track counts as settled ([`MoverTracker::settled`]) only when heard this recently, seconds
+/// (two scans, and one missed).
+const SETTLED_HEARD_S: f64 = 0.6;
 /// How far back a track's heading is fitted, seconds.
 const HEADING_WINDOW_S: f64 = 3.0;
 /// The largest range misfit, metres, with which a track's echoes still count as one thing
@@ -281,16 +284,19 @@ impl MoverTracker {
     /// [`HEADING_WINDOW_S`]) at a steady velocity: fitted over the window at `slowest` m/s or
     /// more, agreeing with the α-β filter's, and with a heading known to within `heading_sd`
     /// radians (one standard error of the fitted velocity across it, from how far the blobs
-    /// stray from the fitted walk). Where each is at `now`, and that velocity.
-    pub fn settled(&self, now: f64, span: f64, slowest: f64, heading_sd: f64) -> Vec<(P2, V2)> {
+    /// stray from the fitted walk), and heard within [`SETTLED_HEARD_S`] of `now`: one walking on
+    /// unheard, behind something, is where its velocity takes it, not where it was heard walk.
+    /// Where each is at `now`, that velocity, and that standard error, radians.
+    pub fn settled(&self, now: f64, span: f64, slowest: f64, heading_sd: f64) -> Vec<(P2, V2, f64)> {
         self.moving()
+            .filter(|t| now - t.last_seen <= SETTLED_HEARD_S)
             .filter(|t| t.history.last().zip(t.history.first()).is_some_and(|(l, f)| l.0 - f.0 >= span))
             .filter_map(|t| {
                 let fit = t
                     .fit_since(f64::NEG_INFINITY)
                     .filter(|f| f.velocity.norm() >= slowest && f.velocity.dot(&t.velocity) > 0.0)?;
-                (fit.heading_sd() <= heading_sd)
-                    .then(|| (t.position + t.velocity * (now - t.last_seen), fit.velocity))
+                let sd = fit.heading_sd();
+                (sd <= heading_sd).then(|| (t.position + t.velocity * (now - t.last_seen), fit.velocity, sd))
             })
             .collect()
     }
@@ -472,7 +478,8 @@ mod tests {
             let t = k as f64 * 0.2;
             let y = 2.0 + if k % 2 == 0 { 0.1 } else { -0.1 };
             tr.update(t, &[toward(o, P2::new(1.0 + 0.4 * t, y))]);
-            let settled = tr.settled(t, 2.0, 0.2, 15f64.to_radians());
+            let settled: Vec<_> =
+                tr.settled(t, 2.0, 0.2, 15f64.to_radians()).into_iter().map(|(p, v, _)| (p, v)).collect();
             if settled_at.is_none() && !settled.is_empty() {
                 settled_at = Some((t, settled[0]));
             }
@@ -482,6 +489,9 @@ mod tests {
         assert!((v - V2::new(0.4, 0.0)).norm() < 0.1, "{v:?}");
         // Asked for a heading known to within 1°, the same walk is not settled.
         assert!(tr.settled(3.0, 2.0, 0.2, 1f64.to_radians()).is_empty());
+        // Unheard since t = 3.0 (gone behind something): settled for two scans, not after.
+        assert_eq!(tr.settled(3.0 + SETTLED_HEARD_S - 0.05, 2.0, 0.2, 15f64.to_radians()).len(), 1);
+        assert!(tr.settled(3.0 + SETTLED_HEARD_S + 0.05, 2.0, 0.2, 15f64.to_radians()).is_empty());
     }
 
     #[test]
