@@ -409,12 +409,12 @@ fn the_hybrid_mission_gives_way_to_the_walker_crossing_the_docking_axis() {
     // In the L corridor the person walking the second leg turns round 0.4 m beside L2's docking
     // axis, so lining up on it and servoing in can stand in their way (before `give_way`, seed
     // 11 at odometry error 0.15 was walked into there). On seed 1 they come by while the robot
-    // works near the axis (from 85 s): it steps aside, the docking starts afresh, and it still
-    // docks. (Seed 13 did this until the guard's accelerations; now its pose estimate drifts
-    // 2.8 m and L1 is not found.)
+    // works near the axis (from 84 s): it steps aside, the docking starts afresh, and it still
+    // docks. (Seed 1 did this until the remembered lanes were made costly to follow; its walk
+    // changed and the person no longer comes by.)
     let mut w = world("worlds/l_corridor.yaml");
     w.world.robot.odometry_error = Some(0.15);
-    let (r, notes) = hybrid_noting(w, 1);
+    let (r, notes) = hybrid_noting(w, 13);
     assert_eq!((r.outcome, r.collisions), ("success", 0), "{:?}", r.reason);
     assert!(notes.iter().any(|n| n.starts_with("giving way to someone walking by")), "it never gave way");
     let (e, h) = (r.final_position_error_m.unwrap(), r.final_heading_error_deg.unwrap());
@@ -445,17 +445,18 @@ fn a_pallet_taken_for_a_walker_stands_again_once_heard_from_a_metre_apart() {
 
 #[test]
 fn the_robot_waits_outside_the_nurses_lane_while_the_drip_stand_hides_her() {
-    // The clinic, seed 15 (odometry error 0.15): from C1 the way to G1 goes north of the drip
+    // The clinic, seed 1 (odometry error 0.15): from C1 the way to G1 goes north of the drip
     // stand into the nurse's lane, which the robot saw her walk on the first leg. The stand
     // returns the echo of every beam pointed along the lane's east end, where she walks back
-    // west. Without the lane memory (eea5a37) the robot went in and met her there, tracking her
-    // first 1.7 m off; now it waits south of the lane (waiting turned off, it still docks here,
-    // but goes in blind).
-    let (r, notes) = hybrid_noting(world("worlds/untuned/clinic.yaml"), 15);
+    // west. Without the lane memory (eea5a37) the robot went in and met her there (seed 15,
+    // tracking her first 1.7 m off); now it waits south of the lane, at (10.1, 3.1). (Seed 15
+    // goes round north of the lane since remembered lanes are costly to follow.)
+    let (r, notes) = hybrid_noting(world("worlds/untuned/clinic.yaml"), 1);
     assert_eq!((r.outcome, r.collisions), ("success", 0), "{:?}", r.reason);
+    let leg_2 = notes.iter().position(|n| n == "leg 2 of 2: to landmark G1").expect("no second leg");
     assert!(
-        notes.iter().any(|n| n.starts_with("waiting outside a walker's lane")
+        notes[leg_2..].iter().any(|n| n.starts_with("waiting outside a walker's lane")
             && n.ends_with("cannot hear far enough along it")),
-        "it never waited: {notes:?}"
+        "it never waited on the way from C1: {notes:?}"
     );
 }

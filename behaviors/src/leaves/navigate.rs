@@ -28,7 +28,9 @@
 //! part of it from which a walker could meet the robot inside is out of the sonar's hearing —
 //! beyond its range, or behind something standing that returns the beam's echo first (a drip
 //! stand in front of a ward's lane) — the robot waits outside, until it hears the lane clear,
-//! someone has just walked by going away, or 20 s have passed.
+//! someone has just walked by going away, or 20 s have passed. A remembered lane also costs
+//! more to follow (half as much as a walker's own), so the path crosses it rather than drive
+//! down it: sonar hears someone coming head-on late.
 //!
 //! **When dead reckoning puts the goal out of reach.** The goal is a pose in the world frame and
 //! the robot only knows its own pose by odometry (15–20 % of distance travelled on SPARTA, SPEC
@@ -82,6 +84,8 @@ const PREDICT_STEP_S: f64 = 0.25;
 const LANE_HALF_WIDTH_M: f64 = 1.0;
 const LANE_REACH_M: f64 = 5.0;
 const LANE_WEIGHT: f64 = 3.0;
+/// ... and a lane remembered with nobody on it now ([`avoid_remembered_lanes`]).
+const REMEMBERED_LANE_WEIGHT: f64 = 1.5;
 /// Waiting for a path in a walker's lane, the robot moves to wait beside it, at most this far.
 const YIELD_REACH_M: f64 = 2.0;
 /// The path followed last cycle is kept while it stays free and costs at most this much more
@@ -420,6 +424,7 @@ impl Leaf for Navigate {
         // and still held (so that the robot does not turn back for a crate it drove round once
         // out of sight of it) — or, when that leaves no way, on the prior alone.
         let mut planned = None;
+        let lanes = ctx.shared.lanes.clone();
         for remember in [true, false] {
             let Some((map, prior, known)) = ctx.shared.nav_prior_known() else { break };
             let beyond = if remember { known } else { prior };
@@ -433,6 +438,7 @@ impl Leaf for Navigate {
                 cost.keep_away(m, extra);
             }
             avoid_walkers(&mut cost, here, &walkers);
+            avoid_remembered_lanes(&mut cost, &lanes);
             let path = plan(&cost, here, goal_at);
             let found = path.is_some();
             planned = Some((coarse, cost, what_stands, path));
@@ -768,6 +774,22 @@ fn avoid_walkers(cost: &mut CostMap, here: P2, walkers: &[(P2, V2)]) {
     }
 }
 
+/// Draw the lanes remembered ([`crate::nav::lanes`]) on `cost`, lighter than a walker's own
+/// ([`REMEMBERED_LANE_WEIGHT`]): a path crosses a lane people walk rather than follow it, even
+/// while nobody is heard on it — sonar hears someone coming head-on late (their echoes fit a
+/// thing standing still for a few scans), and a robot driving down a lane meets them there.
+fn avoid_remembered_lanes(cost: &mut CostMap, lanes: &crate::nav::lanes::Lanes) {
+    for q in &lanes.points {
+        cost.avoid_lane(
+            q.at,
+            q.axis,
+            LANE_HALF_WIDTH_M,
+            crate::nav::lanes::SPACING_M,
+            REMEMBERED_LANE_WEIGHT,
+        );
+    }
+}
+
 /// Whether the robot at `here` stands inside some obstacle's clearance (its cell is not free).
 fn inside_clearance(cost: &CostMap, here: P2) -> bool {
     cost.grid.index_of(here).is_some_and(|k| !cost.free(k))
@@ -877,6 +899,36 @@ mod tests {
     /// Open floor 4 m × 4 m at 0.1 m, walls all round (inflation 0.3 m).
     fn open() -> CostMap {
         CostMap::new(&crate::fusion::grid::walled_square(40, 0.1), None, 0.3)
+    }
+
+    #[test]
+    fn a_path_crosses_a_remembered_lane_rather_than_follow_it() {
+        // 6 m × 6 m; a lane remembered along y = 3 across it, nobody on it now.
+        let mut c = CostMap::new(&crate::fusion::grid::walled_square(60, 0.1), None, 0.3);
+        let lanes = crate::nav::lanes::Lanes {
+            points: (0..12)
+                .map(|k| crate::nav::lanes::LanePoint {
+                    at: P2::new(0.25 + 0.5 * k as f64, 3.0),
+                    axis: V2::new(1.0, 0.0),
+                })
+                .collect(),
+        };
+        let (from, to) = (P2::new(1.05, 2.95), P2::new(4.95, 2.95));
+        let straight = plan(&c, from, to).unwrap();
+        assert!(straight.iter().all(|p| (p.y - 2.95).abs() < 0.15), "{straight:?}");
+        avoid_remembered_lanes(&mut c, &lanes);
+        let penalty = |x: f64, y: f64| c.penalty[c.grid.index_of(P2::new(x, y)).unwrap()];
+        // Most on the line, half at half the lane's width, nothing beyond it.
+        assert!(
+            (penalty(3.05, 3.05) - REMEMBERED_LANE_WEIGHT * (1.0 - 0.05 / LANE_HALF_WIDTH_M)).abs() < 1e-9
+        );
+        assert!(
+            (penalty(3.05, 3.55) - REMEMBERED_LANE_WEIGHT * (1.0 - 0.55 / LANE_HALF_WIDTH_M)).abs() < 1e-9
+        );
+        assert_eq!(penalty(3.05, 4.05), 0.0);
+        // Along the lane's line from end to end, the path steps out of it (beyond 0.9 m).
+        let around = plan(&c, from, to).unwrap();
+        assert!(around.iter().map(|p| (p.y - 3.0).abs()).fold(0.0, f64::max) >= 0.9, "{around:?}");
     }
 
     #[test]
