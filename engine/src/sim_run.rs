@@ -73,6 +73,9 @@ pub struct RunReport {
     /// How far off the true heading the walkers the tree acted on were, over every cycle
     /// ([`crate::walker_tracking`]); `None` when it tracked none near a moving obstacle.
     pub walker_heading_error: Option<crate::walker_tracking::HeadingErrors>,
+    /// How many of the lanes the tree remembered lie on a path something walked
+    /// ([`crate::walker_tracking::lane_accuracy`]); `None` when it remembered none.
+    pub lanes: Option<crate::walker_tracking::LaneAccuracy>,
 }
 
 /// A contact event in the run summary.
@@ -265,6 +268,7 @@ pub fn run(
         min_clearance_m: stats.min_clearance_m,
         first_contact: stats.first_contact.as_ref().map(ContactReport::from_contact),
         walker_heading_error: walker_tracking::HeadingErrors::of(heading_errors),
+        lanes: walker_tracking::lane_accuracy(&mission.shared().lanes.points, &sim.world().moving_obstacles),
         final_position_error_m: pos_err,
         final_heading_error_deg: head_err,
         max_pose_error_m,

@@ -2,9 +2,12 @@
 //! each walker `navigate` or `give_way` took ([`sparta_behaviors::Shared::walkers_seen`]) is
 //! paired with the moving obstacle nearest it, and its heading compared with that obstacle's true
 //! heading. The guard and the planner predict a walker along its heading, so a heading far off
-//! is a walker expected where it is not going (README, Hybrid navigation).
+//! is a walker expected where it is not going (README, Hybrid navigation). At the end of a run,
+//! the lanes the robot remembered ([`sparta_behaviors::nav::lanes`]) are checked the same way:
+//! how many lie on a path something walked, along it ([`LaneAccuracy`]).
 
 use serde::Serialize;
+use sparta_behaviors::nav::lanes::LanePoint;
 use sparta_drivers::geometry::{P2, V2};
 use sparta_drivers::world::MovingObstacle;
 
@@ -17,6 +20,11 @@ pub const MATCH_M: f64 = 1.0;
 pub const MOVING_MPS: f64 = 0.1;
 /// A heading farther off than this counts as wrong, degrees.
 pub const WRONG_DEG: f64 = 45.0;
+/// A remembered lane point lies on a walked path within this of the path's line, metres: a
+/// person's radius (the point is the middle of their echoes, on the near side) and a margin.
+pub const LANE_MATCH_M: f64 = 0.5;
+/// ... with its axis within this of the path's, degrees.
+pub const LANE_AXIS_DEG: f64 = 20.0;
 /// Half the interval of the central difference that gives a moving obstacle's velocity, seconds.
 const HALF_STEP_S: f64 = 0.05;
 
@@ -76,6 +84,35 @@ impl HeadingErrors {
     }
 }
 
+/// How well the lanes a run remembered match what walked ([`lane_accuracy`]).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LaneAccuracy {
+    /// Lane points remembered by the end of the run.
+    pub points: usize,
+    /// The share of them within [`LANE_MATCH_M`] of a leg of some moving obstacle's waypoints,
+    /// along it (their axes within [`LANE_AXIS_DEG`]).
+    pub on_walked_path_share: f64,
+}
+
+/// How many of `lanes` lie on a path one of `movers` walks: near a leg between consecutive
+/// waypoints, with the lane's axis along the leg. `None` without lanes.
+pub fn lane_accuracy(lanes: &[LanePoint], movers: &[MovingObstacle]) -> Option<LaneAccuracy> {
+    if lanes.is_empty() {
+        return None;
+    }
+    let cos_max = LANE_AXIS_DEG.to_radians().cos();
+    let on_path = |q: &LanePoint| {
+        movers.iter().flat_map(|m| m.waypoints.windows(2)).any(|leg| {
+            let d = leg[1] - leg[0];
+            let Some(u) = d.try_normalize(1e-9) else { return false };
+            let along = (q.at - leg[0]).dot(&u).clamp(0.0, d.norm());
+            (leg[0] + u * along - q.at).norm() <= LANE_MATCH_M && q.axis.dot(&u).abs() >= cos_max
+        })
+    };
+    let on = lanes.iter().filter(|q| on_path(q)).count();
+    Some(LaneAccuracy { points: lanes.len(), on_walked_path_share: on as f64 / lanes.len() as f64 })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -113,6 +150,33 @@ mod tests {
         assert!((s.median_deg - 55.0).abs() < 1e-12 && (s.p90_deg - 90.0).abs() < 1e-12, "{s:?}");
         assert!((s.wrong_share - 0.6).abs() < 1e-12);
         assert_eq!(HeadingErrors::of(vec![]), None);
+    }
+
+    #[test]
+    fn a_lane_point_counts_on_a_walked_path_when_near_a_leg_and_along_it() {
+        let walker = MovingObstacle {
+            shape: sparta_drivers::geometry::Shape::Circle(sparta_drivers::geometry::Circle {
+                center: P2::new(1.0, 5.0),
+                radius: 0.25,
+            }),
+            waypoints: vec![P2::new(1.0, 5.0), P2::new(5.0, 5.0), P2::new(5.0, 1.0)],
+            speed: 0.5,
+        };
+        let q = |x: f64, y: f64, deg: f64| LanePoint {
+            at: P2::new(x, y),
+            axis: V2::new(deg.to_radians().cos(), deg.to_radians().sin()),
+        };
+        let lanes = [
+            q(3.0, 5.4, 180.0), // on the first leg, 0.4 m off, either way along it
+            q(5.3, 2.0, 80.0),  // on the second, 10° off its axis
+            q(3.0, 5.6, 0.0),   // 0.6 m off the first
+            q(3.0, 5.0, 30.0),  // on it, 30° across
+            q(6.0, 5.0, 0.0),   // beyond the first leg's end by 1 m, 1 m from the second
+        ];
+        let a = lane_accuracy(&lanes, &[walker]).unwrap();
+        assert_eq!(a.points, 5);
+        assert!((a.on_walked_path_share - 0.4).abs() < 1e-12, "{a:?}");
+        assert_eq!(lane_accuracy(&[], &[]), None);
     }
 
     #[test]
