@@ -152,16 +152,21 @@ mod tests {
         assert_eq!(HeadingErrors::of(vec![]), None);
     }
 
-    #[test]
-    fn a_lane_point_counts_on_a_walked_path_when_near_a_leg_and_along_it() {
-        let walker = MovingObstacle {
+    /// A person 0.25 m in radius walking `waypoints` at 0.5 m/s, from the first.
+    fn person_walking(waypoints: Vec<P2>) -> MovingObstacle {
+        MovingObstacle {
             shape: sparta_drivers::geometry::Shape::Circle(sparta_drivers::geometry::Circle {
-                center: P2::new(1.0, 5.0),
+                center: waypoints[0],
                 radius: 0.25,
             }),
-            waypoints: vec![P2::new(1.0, 5.0), P2::new(5.0, 5.0), P2::new(5.0, 1.0)],
+            waypoints,
             speed: 0.5,
-        };
+        }
+    }
+
+    #[test]
+    fn a_lane_point_counts_on_a_walked_path_when_near_a_leg_and_along_it() {
+        let walker = person_walking(vec![P2::new(1.0, 5.0), P2::new(5.0, 5.0), P2::new(5.0, 1.0)]);
         let q = |x: f64, y: f64, deg: f64| LanePoint {
             at: P2::new(x, y),
             axis: V2::new(deg.to_radians().cos(), deg.to_radians().sin()),
@@ -181,15 +186,7 @@ mod tests {
 
     #[test]
     fn a_pacing_walker_goes_out_along_its_waypoints_and_comes_back() {
-        let walker = MovingObstacle {
-            shape: sparta_drivers::geometry::Shape::Circle(sparta_drivers::geometry::Circle {
-                center: P2::new(1.0, 5.0),
-                radius: 0.25,
-            }),
-            waypoints: vec![P2::new(1.0, 5.0), P2::new(5.0, 5.0)],
-            speed: 0.5,
-        };
-        let world = [walker];
+        let world = [person_walking(vec![P2::new(1.0, 5.0), P2::new(5.0, 5.0)])];
         // At 0.5 m/s over 4 m: east for 8 s, then west.
         let out = true_walkers(&world, 2.0);
         assert!((out[0].0 - P2::new(2.0, 5.0)).norm() < 1e-9 && (out[0].1 - V2::new(0.5, 0.0)).norm() < 1e-9);

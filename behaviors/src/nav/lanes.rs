@@ -333,22 +333,34 @@ mod tests {
         }
     }
 
+    /// A prior map 18 m × 8 m of 0.5 m cells, its `columns` of cells standing (1) top to bottom.
+    fn prior_standing_in_columns(columns: std::ops::Range<usize>) -> Grid {
+        let mut prior = Grid::new(P2::new(0.0, 0.0), 0.5, 36, 16, 0.0);
+        for j in 0..16 {
+            for i in columns.clone() {
+                prior.set(i, j, 1.0);
+            }
+        }
+        prior
+    }
+
+    /// The x of every point of `lanes`, the least and the greatest.
+    fn xs_of(lanes: &Lanes) -> (Vec<f64>, f64, f64) {
+        let xs: Vec<f64> = lanes.points.iter().map(|p| p.at.x).collect();
+        let (lo, hi) = xs.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
+        (xs, lo, hi)
+    }
+
     #[test]
     fn a_walk_followed_for_two_seconds_is_remembered_on_along_its_line_up_to_what_stops_it() {
         // West along y = 4 at 0.45 m/s from x = 6, followed 2.5 s; a wall of the prior map at
         // x ≤ 1 (cells of 0.5 m: the first cell free of it is x ∈ [1, 1.5]).
         // Blobs 5 cm either side of the line: the heading is known well enough to go on 4 m.
         let tracker = tracker_of(P2::new(6.0, 4.0), V2::new(-0.45, 0.0), 2.5, 0.05);
-        let mut prior = Grid::new(P2::new(0.0, 0.0), 0.5, 36, 16, 0.0);
-        for j in 0..16 {
-            for i in 0..2 {
-                prior.set(i, j, 1.0);
-            }
-        }
+        let prior = prior_standing_in_columns(0..2);
         let mut lanes = Lanes::default();
         lanes.learn(&tracker, 2.5, Some(&prior));
-        let xs: Vec<f64> = lanes.points.iter().map(|p| p.at.x).collect();
-        let (lo, hi) = xs.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
+        let (xs, lo, hi) = xs_of(&lanes);
         // Seen last at x = 4.875; on 4 m east, and west up to the wall.
         assert!((hi - (4.875 + EXTEND_M)).abs() < 0.01, "{xs:?}");
         assert!((1.0..1.5).contains(&lo), "{xs:?}");
@@ -390,8 +402,7 @@ mod tests {
         assert!((0.5..EXTEND_M - 1.0).contains(&reach), "σ {:.2}°: {reach:.2} m", sd.to_degrees());
         let mut lanes = Lanes::default();
         lanes.learn(&tracker, 2.5, None);
-        let xs: Vec<f64> = lanes.points.iter().map(|p| p.at.x).collect();
-        let (lo, hi) = xs.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
+        let (xs, lo, hi) = xs_of(&lanes);
         // Steps of SPACING_M, as many as the reach rounds to, either side of x = 4.875.
         let last = (reach / SPACING_M).round() * SPACING_M;
         assert!((hi - 4.875 - last).abs() < 0.05, "reach {reach:.2}: {xs:?}");
@@ -402,12 +413,7 @@ mod tests {
     fn a_walker_tracked_inside_what_the_prior_map_has_standing_leaves_no_lane() {
         // The walk of the first test, ending inside a block of the prior map at x ∈ [4.5, 5.5].
         let tracker = tracker_of(P2::new(6.0, 4.0), V2::new(-0.45, 0.0), 2.5, 0.2);
-        let mut prior = Grid::new(P2::new(0.0, 0.0), 0.5, 36, 16, 0.0);
-        for j in 0..16 {
-            for i in 9..11 {
-                prior.set(i, j, 1.0);
-            }
-        }
+        let prior = prior_standing_in_columns(9..11);
         let mut lanes = Lanes::default();
         lanes.learn(&tracker, 2.5, Some(&prior));
         assert!(lanes.points.is_empty(), "{:?}", lanes.points);
