@@ -408,9 +408,9 @@ fn adaptive_nav_goes_round_the_crate_that_closes_the_storeroom_aisle_and_does_no
 fn the_hybrid_mission_gives_way_to_the_walker_crossing_the_docking_axis() {
     // In the L corridor the person walking the second leg turns round 0.4 m beside L2's docking
     // axis, so lining up on it and servoing in can stand in their way (before `give_way`, seed
-    // 11 at odometry error 0.15 was walked into there). On seed 1 they come by while the robot
+    // 11 at odometry error 0.15 was walked into there). On seed 13 they come by while the robot
     // works near the axis (from 84 s): it steps aside, the docking starts afresh, and it still
-    // docks. (Seed 1 did this until the remembered lanes were made costly to follow; its walk
+    // docks. (Seed 1 did this until the remembered lanes were made costly to follow; its route
     // changed and the person no longer comes by.)
     let mut w = world("worlds/l_corridor.yaml");
     w.world.robot.odometry_error = Some(0.15);

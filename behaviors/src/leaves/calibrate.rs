@@ -258,6 +258,11 @@ impl Leaf for Calibrate {
                     Sighting { distance_m: d.distance_m, aspect: d.aspect, bearing: d.bearing, pan: angle };
                 let pose = pose_from_sighting(&LandmarkPose::from(&state.landmark), &sighting);
                 let jump = (pose.translation.vector - estimate.translation.vector).norm();
+                let calibration =
+                    |sighting, pose| Calibration { landmark: state.landmark.id.clone(), sighting, pose };
+                if jump <= max_jump {
+                    return Ok(Some((calibration(sighting, pose), odometry)));
+                }
                 // Farther than that, two sightings from different pans that agree on a pose the
                 // prior map allows are the landmark, and the estimate was out by that much.
                 let allowed = prior.is_some_and(|p| {
@@ -270,10 +275,8 @@ impl Leaf for Calibrate {
                         robot.profile().drive.robot_radius_m,
                     )
                 });
-                let agreed = allowed && state.refused_pose.is_some_and(|q| agree(&q, &pose));
-                if jump <= max_jump || agreed {
-                    let calibration = Calibration { landmark: state.landmark.id.clone(), sighting, pose };
-                    return Ok(Some((calibration, odometry)));
+                if allowed && state.refused_pose.is_some_and(|q| agree(&q, &pose)) {
+                    return Ok(Some((calibration(sighting, pose), odometry)));
                 }
                 state.refused += 1;
                 state.refused_pose = allowed.then_some(pose);

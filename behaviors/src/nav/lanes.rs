@@ -61,9 +61,11 @@ pub struct Lanes {
 
 impl Lanes {
     /// Remember the lanes of the walkers `tracker` has followed along a straight line for
-    /// [`SETTLED_S`] by mission time `now`: where each walks, and on along its line either way,
-    /// [`EXTEND_M`] at most, up to where `prior` (the prior map, 1 = obstacle) stops it — a
-    /// person walking a ward's length was seen along only part of it.
+    /// [`SETTLED_S`] by mission time `now` and heard just now ([`MoverTracker::settled`]), each
+    /// standing where `prior` (the prior map, 1 = obstacle) has floor: where each walks, and on
+    /// along its line either way — a person walking a ward's length was seen along only part of
+    /// it — as far as the heading's standard error keeps the line within [`KNOWN_ACROSS_M`]
+    /// across, [`EXTEND_M`] at most, up to where `prior` stops it.
     pub fn learn(&mut self, tracker: &MoverTracker, now: f64, prior: Option<&Grid>) {
         let blocked = |p: P2| prior.is_some_and(|g| g.index_of(p).is_none_or(|c| g.cells[c] >= 0.5));
         for (at, v, sd) in tracker.settled(now, SETTLED_S, SLOWEST_MPS, HEADING_SD_DEG.to_radians()) {
