@@ -770,6 +770,7 @@ fn navigate_steps_out_of_the_way_of_a_walker_coming_straight_at_it() {
             shape: Shape::Circle(Circle { center: P2::new(start_x, 2.0), radius: 0.25 }),
             waypoints: vec![P2::new(start_x, 2.0), P2::new(0.5, 2.0)],
             speed: 0.4,
+            phase_s: 0.0,
         });
         let d = drive(world, [8.5, 2.0, 0.0], vec![], 600);
         let stats = d.sim.stats();
@@ -797,6 +798,7 @@ fn stand_in_a_walkers_way(guarded: bool) -> (Sim, Vec<Status>, Vec<String>) {
         shape: Shape::Circle(Circle { center: P2::new(8.0, 2.0), radius: 0.25 }),
         waypoints: vec![P2::new(8.0, 2.0), P2::new(0.6, 2.0)],
         speed: 0.4,
+        phase_s: 0.0,
     });
     let mut bench = Bench::new();
     let mut sense = bench.leaf("sense", vec![]);

@@ -63,10 +63,25 @@ pub struct MovingObstacle {
     pub waypoints: Vec<P2>,
     /// Metres per second.
     pub speed: f64,
+    /// How far into its round it is at mission time 0, seconds of walking (0: at its first
+    /// waypoint, setting out).
+    pub phase_s: f64,
 }
 
+/// A moving obstacle given a random start ([`World::with_random_walker_phases`]) is kept at
+/// least this far from the robot's start at mission time 0, metres: a robot cannot dodge what
+/// walks into it before its first scan.
+pub const RANDOM_START_CLEAR_M: f64 = 2.0;
+
 impl MovingObstacle {
-    /// Where the shape's anchor is at time `t` (ping-pong along the waypoints).
+    /// How long one round takes, out along the waypoints and back, seconds; 0 when it stands.
+    pub fn round_s(&self) -> f64 {
+        let total: f64 = self.waypoints.windows(2).map(|w| (w[1] - w[0]).norm()).sum();
+        if self.speed > 0.0 { 2.0 * total / self.speed } else { 0.0 }
+    }
+
+    /// Where the shape's anchor is at time `t` (ping-pong along the waypoints, [`Self::phase_s`]
+    /// into its round at time 0).
     pub fn position_at(&self, t: f64) -> P2 {
         let pts = &self.waypoints;
         if pts.len() < 2 || self.speed <= 0.0 {
@@ -77,7 +92,7 @@ impl MovingObstacle {
         if total <= 0.0 {
             return pts[0];
         }
-        let mut s = (self.speed * t).rem_euclid(2.0 * total);
+        let mut s = (self.speed * (t + self.phase_s)).rem_euclid(2.0 * total);
         if s > total {
             s = 2.0 * total - s;
         }
@@ -156,6 +171,30 @@ pub struct Problem {
 }
 
 impl World {
+    /// This world with each moving obstacle started at a point of its round drawn from `seed`
+    /// (uniformly over [`MovingObstacle::round_s`]), at least [`RANDOM_START_CLEAR_M`] from the
+    /// robot's start where any such point is found. With the phases as written, every seed meets
+    /// the walkers on the same schedule, and a change that shifts when the robot gets somewhere
+    /// shifts every seed's meetings at once.
+    pub fn with_random_walker_phases(mut self, seed: u64) -> World {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed ^ 0x7761_6c6b_6572_7321);
+        let start = P2::from(self.robot.start.translation.vector);
+        for m in &mut self.moving_obstacles {
+            let round = m.round_s();
+            if round <= 0.0 {
+                continue;
+            }
+            for _ in 0..32 {
+                m.phase_s = rng.random_range(0.0..round);
+                if m.shape_at(0.0).distance(start) >= RANDOM_START_CLEAR_M {
+                    break;
+                }
+            }
+        }
+        self
+    }
+
     /// An empty `w` × `h` room with its south-west corner at the origin, nothing in it, and the
     /// robot (the built-in `sparta` profile) at `start`: the base for worlds built in code.
     pub fn room(name: &str, w: f64, h: f64, start: Isometry2<f64>) -> World {
@@ -304,6 +343,7 @@ mod tests {
                 shape: Shape::Circle(Circle { center: P2::new(4.0, 1.0), radius: 0.25 }),
                 waypoints: vec![P2::new(4.0, 1.0), P2::new(4.0, 6.0)],
                 speed: 0.5,
+                phase_s: 0.0,
             }],
             landmarks: vec![Landmark {
                 id: "L1".into(),
@@ -333,6 +373,44 @@ mod tests {
         assert!((m.position_at(10.0) - P2::new(4.0, 6.0)).norm() < 1e-12);
         assert!((m.position_at(12.0) - P2::new(4.0, 5.0)).norm() < 1e-12);
         assert!((m.position_at(20.0) - P2::new(4.0, 1.0)).norm() < 1e-12);
+    }
+
+    #[test]
+    fn a_phase_starts_a_walker_that_far_into_its_round() {
+        let plain = world().moving_obstacles[0].clone();
+        // 5 m out and 5 m back at 0.5 m/s.
+        assert_eq!(plain.round_s(), 20.0);
+        let late = MovingObstacle { phase_s: 12.0, ..plain.clone() };
+        assert!((late.position_at(0.0) - P2::new(4.0, 5.0)).norm() < 1e-12);
+        for t in [0.0, 3.3, 17.0] {
+            assert!((late.position_at(t) - plain.position_at(t + 12.0)).norm() < 1e-12);
+        }
+        let shape = late.shape_at(0.0);
+        assert!((shape.distance(P2::new(4.0, 5.0))).abs() < 1e-12, "the outline moved with it");
+    }
+
+    #[test]
+    fn random_phases_come_from_the_seed_and_keep_clear_of_the_start() {
+        let mut w = world();
+        // A walker along the robot's own row, through its start at (1, 1).
+        w.moving_obstacles[0].waypoints = vec![P2::new(0.5, 1.0), P2::new(9.5, 1.0)];
+        w.moving_obstacles[0].shape = Shape::Circle(Circle { center: P2::new(0.5, 1.0), radius: 0.25 });
+        let round = w.moving_obstacles[0].round_s();
+        let phases: Vec<f64> = (0..40)
+            .map(|seed| w.clone().with_random_walker_phases(seed).moving_obstacles[0].phase_s)
+            .collect();
+        assert_eq!(phases[7], w.clone().with_random_walker_phases(7).moving_obstacles[0].phase_s);
+        assert!(phases.iter().all(|p| (0.0..round).contains(p)), "{phases:?}");
+        let start = P2::new(1.0, 1.0);
+        for seed in 0..40 {
+            let m = &w.clone().with_random_walker_phases(seed).moving_obstacles[0];
+            assert!(m.shape_at(0.0).distance(start) >= RANDOM_START_CLEAR_M, "seed {seed}: {}", m.phase_s);
+        }
+        // Spread over the round, not bunched: both halves of it are drawn.
+        assert!(phases.iter().any(|p| *p < 0.5 * round) && phases.iter().any(|p| *p > 0.5 * round));
+        // One that stands keeps its place.
+        w.moving_obstacles[0].speed = 0.0;
+        assert_eq!(w.with_random_walker_phases(3).moving_obstacles[0].phase_s, 0.0);
     }
 
     #[test]

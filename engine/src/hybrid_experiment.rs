@@ -22,7 +22,7 @@ use sparta_drivers::{Profile, World};
 
 use crate::experiment::{Failure, Sample, aligned, fixed, median, run_traced};
 use crate::plot::{err, map_chart, xy};
-use crate::sim_run::{RunOptions, RunReport};
+use crate::sim_run::{RunOptions, RunReport, WalkerPhase};
 use crate::tree::Program;
 
 /// Which runs to make.
@@ -40,6 +40,8 @@ pub struct Plan {
     pub overrides: Vec<(String, Value)>,
     /// Record the first seed's trajectory (for the plot).
     pub trace_first_seed: bool,
+    /// Where the walkers start their rounds.
+    pub walker_phase: WalkerPhase,
 }
 
 /// One run.
@@ -73,8 +75,11 @@ pub fn run_trials(
         .into_par_iter()
         .map(|seed| {
             let traced = plan.trace_first_seed && seed == plan.first_seed;
-            let opts =
-                RunOptions { overrides: plan.overrides.clone(), ..RunOptions::new(seed, plan.max_time_s) };
+            let opts = RunOptions {
+                overrides: plan.overrides.clone(),
+                walker_phase: plan.walker_phase,
+                ..RunOptions::new(seed, plan.max_time_s)
+            };
             let run = run_traced(program, world, profile, &opts, traced);
             done();
             let (report, trace) = run?;
@@ -125,6 +130,9 @@ pub struct Experiment {
     /// The dead-reckoning error the runs simulated (1 σ per metre driven).
     pub odometry_error: f64,
     pub overrides: BTreeMap<String, serde_json::Value>,
+    /// Where the walkers started their rounds: `written` (as the world file has them) or
+    /// `random` (drawn from each run's seed).
+    pub walker_phase: WalkerPhase,
     pub summary: Summary,
     pub runs: Vec<RunRow>,
 }

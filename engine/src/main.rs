@@ -76,6 +76,10 @@ enum Command {
         /// Print the trace of every tick on stderr.
         #[arg(long)]
         trace: bool,
+        /// Where the world's walkers start their rounds: `written`, as the world file has them,
+        /// or `random`, drawn from the seed. Needs --world.
+        #[arg(long, value_enum, default_value_t = sparta_engine::sim_run::WalkerPhase::Written)]
+        walker_phase: sparta_engine::sim_run::WalkerPhase,
         /// Print one JSON object on stdout.
         #[arg(long)]
         json: bool,
@@ -270,6 +274,10 @@ struct HybridArgs {
     /// Start the runs with blackboard key KEY set to VALUE (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
+    /// Where the world's walkers start their rounds: `written`, as the world file has them, or
+    /// `random`, drawn from each seed (so the seeds meet them on different schedules).
+    #[arg(long, value_enum, default_value_t = sparta_engine::sim_run::WalkerPhase::Written)]
+    walker_phase: sparta_engine::sim_run::WalkerPhase,
     /// Draw hybrid_plan.png (fig. 6.1) into this directory.
     #[arg(long, value_name = "DIR")]
     plot: Option<PathBuf>,
@@ -398,10 +406,35 @@ fn main() -> ExitCode {
     match cli.command {
         Command::Check { trees, json } => check(&trees, json),
         Command::Run {
-            tree, world: Some(world), seed, max_time, realtime, log, live, trace, json, ..
-        } => run_world(&tree, &world, seed, max_time, realtime || live, log.as_deref(), live, trace, json),
+            tree,
+            world: Some(world),
+            seed,
+            max_time,
+            realtime,
+            log,
+            live,
+            trace,
+            walker_phase,
+            json,
+            ..
+        } => run_world(
+            &tree,
+            &world,
+            seed,
+            max_time,
+            realtime || live,
+            log.as_deref(),
+            live,
+            trace,
+            walker_phase,
+            json,
+        ),
         Command::Run { log: Some(_), world: None, .. } | Command::Run { live: true, world: None, .. } => {
             err!("error: --log and --live record a simulated run: give --world");
+            ExitCode::from(BAD_INPUT)
+        }
+        Command::Run { walker_phase: sparta_engine::sim_run::WalkerPhase::Random, world: None, .. } => {
+            err!("error: --walker-phase places a world's walkers: give --world");
             ExitCode::from(BAD_INPUT)
         }
         Command::Run { tree, world: None, seed, dt, max_time, realtime, trace, json, .. } => {
@@ -771,6 +804,7 @@ fn run_world(
     log_to: Option<&std::path::Path>,
     live: bool,
     trace: bool,
+    walker_phase: sparta_engine::sim_run::WalkerPhase,
     json: bool,
 ) -> ExitCode {
     if !(max_time.is_finite() && max_time > 0.0) {
@@ -787,6 +821,7 @@ fn run_world(
     };
     let opts = sparta_engine::sim_run::RunOptions {
         realtime,
+        walker_phase,
         ..sparta_engine::sim_run::RunOptions::new(seed, max_time)
     };
     let shown = program.clone();
@@ -1433,6 +1468,7 @@ fn hybrid_plan(a: &HybridArgs) -> Result<sparta_engine::hybrid_experiment::Plan,
         odometry_error: a.odometry_error,
         overrides,
         trace_first_seed: a.plot.is_some(),
+        walker_phase: a.walker_phase,
     })
 }
 
@@ -1473,7 +1509,10 @@ fn experiment_hybrid(a: &HybridArgs) -> ExitCode {
     };
     let odometry_error = world.robot.odometry_error.unwrap_or(loaded.profile.odometry.error_fraction);
     let summary = hybrid::summarize(&trials);
-    let set: String = plan.overrides.iter().map(|(k, v)| format!(", {k} = {v}")).collect();
+    let mut set: String = plan.overrides.iter().map(|(k, v)| format!(", {k} = {v}")).collect();
+    if plan.walker_phase == sparta_engine::sim_run::WalkerPhase::Random {
+        set += ", walkers starting at random";
+    }
     err!(
         "{}: {} runs (seeds {}..={}, odometry error {odometry_error}{set}) in {:.1} s",
         a.world.display(),
@@ -1506,6 +1545,7 @@ fn experiment_hybrid(a: &HybridArgs) -> ExitCode {
             max_time_s: plan.max_time_s,
             odometry_error,
             overrides: experiment::overrides_json(&plan.overrides),
+            walker_phase: plan.walker_phase,
             runs: hybrid::rows(&trials),
             summary,
         };

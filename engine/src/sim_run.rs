@@ -30,13 +30,29 @@ pub struct RunOptions {
     /// Initial blackboard values that replace the tree's own (by key name), e.g. to pin a
     /// sensor configuration level for a baseline.
     pub overrides: Vec<(String, Value)>,
+    /// Where the world's moving obstacles are at mission time 0.
+    pub walker_phase: WalkerPhase,
 }
 
 impl RunOptions {
-    /// A run with `seed`, at most `max_time_s` simulated, not paced, no overrides.
+    /// A run with `seed`, at most `max_time_s` simulated, not paced, no overrides, the walkers
+    /// starting as the world file has them.
     pub fn new(seed: u64, max_time_s: f64) -> Self {
-        Self { seed, max_time_s, realtime: false, overrides: Vec::new() }
+        Self { seed, max_time_s, realtime: false, overrides: Vec::new(), walker_phase: WalkerPhase::Written }
     }
+}
+
+/// Where the world's moving obstacles start their rounds.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum WalkerPhase {
+    /// As the world file has them (`phase_s`, 0 by default: at the first waypoint).
+    #[default]
+    Written,
+    /// Each at a point of its round drawn from the run's seed
+    /// ([`World::with_random_walker_phases`]): the seeds then meet the walkers on different
+    /// schedules, not one schedule with different sensor noise.
+    Random,
 }
 
 /// The run summary (FORMATS.md `sparta run --json`).
@@ -202,6 +218,10 @@ pub fn run(
     let mut mission = Mission::new(program)?;
     apply_overrides(&mut mission, &opts.overrides)?;
     mission.shared_mut().prior = Some(PriorMap::from_world(&world));
+    let world = match opts.walker_phase {
+        WalkerPhase::Written => world,
+        WalkerPhase::Random => world.with_random_walker_phases(opts.seed),
+    };
     let mut sim = Sim::new(world, profile, opts.seed);
     let mut dt = 0.0;
     let mut max_pose_error_m: f64 = 0.0;

@@ -161,6 +161,7 @@ mod tests {
             }),
             waypoints,
             speed: 0.5,
+            phase_s: 0.0,
         }
     }
 

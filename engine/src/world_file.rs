@@ -52,7 +52,7 @@ pub const DEFAULT_DOCK_DISTANCE: f64 = 1.0;
 const BOUNDS_KEYS: &[&str] = &["min", "max"];
 const SHAPE_KEYS: &[&str] = &["polygon", "circle"];
 const CIRCLE_KEYS: &[&str] = &["center", "radius"];
-const MOVING_KEYS: &[&str] = &["polygon", "circle", "waypoints", "speed"];
+const MOVING_KEYS: &[&str] = &["polygon", "circle", "waypoints", "speed", "phase_s"];
 const LANDMARK_KEYS: &[&str] = &["id", "position", "normal_deg", "geometry"];
 const POI_KEYS: &[&str] = &["id", "position"];
 const START_KEYS: &[&str] = &["x", "y", "heading_deg"];
@@ -650,7 +650,19 @@ impl Rd<'_> {
         let shape = self.shape(&e, what)?;
         let waypoints = self.points(self.require(&e, "waypoints", what)?, &format!("{what}: `waypoints`"))?;
         let speed = self.number(self.require(&e, "speed", what)?, &format!("{what}: `speed`"))?;
-        Ok(MovingObstacle { shape, waypoints, speed })
+        let phase_s = match e.get("phase_s") {
+            Some((_, p)) => {
+                let phase = self.number(p, &format!("{what}: `phase_s`"))?;
+                if phase < 0.0 {
+                    return Err(
+                        self.err(p.pos, format!("{what}: `phase_s` must be ≥ 0 (seconds into its round)"))
+                    );
+                }
+                phase
+            }
+            None => 0.0,
+        };
+        Ok(MovingObstacle { shape, waypoints, speed, phase_s })
     }
 
     fn landmark(&self, v: &Node, what: &str) -> R<(Landmark, GeometryOverride)> {
@@ -827,6 +839,16 @@ mission:
         assert_eq!(d.pos.line, 24, "{}", d.headline());
         let d = first_err(&GOOD.replace("normal_deg: 180", "normal_deg: 0"));
         assert!(d.message.contains("looks into the wall"), "{}", d.headline());
+    }
+
+    #[test]
+    fn a_moving_obstacles_phase_is_read_and_checked() {
+        assert_eq!(load(GOOD).unwrap().world.moving_obstacles[0].phase_s, 0.0, "0 when not given");
+        let late = GOOD.replace("speed: 0.3\n", "speed: 0.3\n    phase_s: 12.5\n");
+        assert_eq!(load(&late).unwrap().world.moving_obstacles[0].phase_s, 12.5);
+        let d = first_err(&GOOD.replace("speed: 0.3\n", "speed: 0.3\n    phase_s: -1\n"));
+        assert_eq!(d.pos.line, 12, "{}", d.headline());
+        assert!(d.message.contains("`phase_s` must be ≥ 0"), "{}", d.headline());
     }
 
     #[test]

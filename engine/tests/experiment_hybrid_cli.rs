@@ -50,7 +50,7 @@ fn one_seed_on_the_l_corridor_docks_via_l1_and_draws_fig_6_1() {
 
 #[test]
 fn bad_flags_and_a_world_without_a_mission_are_bad_input() {
-    let cases: [(&[&str], &str); 5] = [
+    let cases: [(&[&str], &str); 6] = [
         (&["--world", "worlds/workspace_1.yaml", "--seeds", "0"], "--seeds must be at least 1"),
         (
             &["--world", "worlds/workspace_1.yaml", "--seeds", "1", "--odometry-error", "1.5"],
@@ -59,6 +59,7 @@ fn bad_flags_and_a_world_without_a_mission_are_bad_input() {
         (&["--world", "worlds/workspace_1.yaml", "--seeds", "1", "--set", "no_such_key=1"], "no_such_key"),
         (&["--world", "worlds/no_such_world.yaml", "--seeds", "1"], "no_such_world.yaml"),
         (&["--world", "worlds/floor_plans/office.yaml", "--seeds", "1"], "no `mission`"),
+        (&["--world", "worlds/workspace_1.yaml", "--seeds", "1", "--walker-phase", "late"], "--walker-phase"),
     ];
     for (args, says) in cases {
         let mut all = vec!["experiment", "hybrid"];
@@ -68,4 +69,12 @@ fn bad_flags_and_a_world_without_a_mission_are_bad_input() {
         assert!(out.is_empty(), "{args:?}: nothing on stdout");
         assert!(err.contains(says), "{args:?} should say {says:?}: {err}");
     }
+}
+
+#[test]
+fn walkers_placed_at_random_need_a_world() {
+    let (code, out, err) = sparta(&["run", "trees/adaptive_nav.yaml", "--walker-phase", "random"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(out.is_empty());
+    assert!(err.contains("--walker-phase places a world's walkers: give --world"), "{err}");
 }

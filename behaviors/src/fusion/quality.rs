@@ -672,6 +672,7 @@ mod tests {
                 shape: Shape::Circle(Circle { center: P2::new(0.625, 0.125), radius: 0.1 }),
                 waypoints: vec![P2::new(0.625, 0.125), P2::new(0.625, 0.625)],
                 speed: 0.25,
+                phase_s: 0.0,
             }],
             landmarks: vec![landmark.clone()],
             points_of_interest: vec![],

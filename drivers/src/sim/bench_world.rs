@@ -31,6 +31,7 @@ pub fn ring_world() -> World {
         shape: Shape::Circle(Circle { center: P2::new(4.0, y), radius: 0.25 }),
         waypoints: vec![P2::new(4.0, y), P2::new(20.0, y)],
         speed: 0.5,
+        phase_s: 0.0,
     };
     // Beside the ring, facing north: pillars within sonar range on one side.
     let start = Isometry2::new(Vector2::new(17.0, 12.0), FRAC_PI_2);

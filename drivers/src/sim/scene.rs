@@ -99,6 +99,7 @@ mod tests {
                 shape: Shape::Circle(Circle { center: P2::new(2.0, 5.0), radius: 0.25 }),
                 waypoints: vec![P2::new(2.0, 5.0), P2::new(8.0, 5.0)],
                 speed: 0.5,
+                phase_s: 0.0,
             }],
             landmarks: vec![],
             points_of_interest: vec![],

@@ -625,6 +625,7 @@ mod tests {
             shape: Shape::Circle(Circle { center: P2::new(from, 4.0), radius: 0.25 }),
             waypoints: vec![P2::new(from, 4.0), P2::new(to, 4.0)],
             speed: 0.5,
+            phase_s: 0.0,
         }
     }
 
@@ -741,6 +742,7 @@ mod tests {
             shape: Shape::Circle(Circle { center: v(6.0, 1.0), radius: 0.25 }),
             waypoints: vec![v(6.0, 1.0), v(6.0, 7.0)],
             speed: 0.5,
+            phase_s: 0.0,
         });
         w
     }
