@@ -20,6 +20,7 @@ blackboard:
   clear_speed_mps: 0.85      # rule 1: top speed (SPARTA's fastest, 850 mm/s)
   busy_speed_mps: 0.85       # some clutter: richer sensing, speed kept (a lower cap here cost speed, not contacts)
   cluttered_speed_mps: 0.7   # rule 2, cluttered: full ring and a lower speed
+  danger_hold_s: 3.0         # the danger sign (below) holds this long after the last such echo: turning away, the sparse sensing would not hear them
   speed_cap_mps: 0.55
   cycle_budget_s: 0.3        # the full ring costs 0.256 s; longer means something overran
   cycle_s: 0.0               # provided by the tick loop each cycle (0 before the first)
@@ -50,7 +51,7 @@ trees:
         # Decision: how cluttered is the way ahead (WODF, eq. 4.11), what may the speed be.
         - name: assess
           action: assess
-          with: { sonar_mask: "{sonar_mask}", ir_mask: "{ir_mask}", law: braking }
+          with: { sonar_mask: "{sonar_mask}", ir_mask: "{ir_mask}", law: braking, danger_hold_s: "{danger_hold_s}" }
         - name: danger_sign          # an echo nothing known explains, near: something moved in
           if: { check: "movers_near > 0" }
           then: { action: set, with: { key: at_least, value: 2 } }

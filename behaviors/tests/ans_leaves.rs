@@ -349,6 +349,56 @@ fn the_navigation_map_marks_what_an_infrared_detector_sees_and_nothing_explains(
 }
 
 #[test]
+fn assess_holds_the_danger_sign_for_danger_hold_s_after_the_last_unexplained_echo() {
+    use sparta_behaviors::fusion::scan::{Scan, SonarReading};
+    // Open floor at (7.01, 2.01); one sonar facing north hears something 1 m off, where the
+    // prior has floor and nothing has settled: an echo nothing known explains, within the
+    // danger radius (2.5 m). A cycle every 0.25 s; the echo is heard at t = 0 only.
+    let heard_at_0 = |hold: Option<f64>, times: &[f64]| -> Vec<i64> {
+        let mut shared = assess_world();
+        let mut bench = Bench::new();
+        let inputs = hold.map(|h| vec![("danger_hold_s", float(h))]).unwrap_or_default();
+        let mut leaf = bench.leaf("assess", inputs);
+        let mut bb = bench.blackboard();
+        let mut robot = MockRobot::new().with_odometry(odometry_at(7.01, 2.01, 0.0));
+        let mut near = Vec::new();
+        for &now in times {
+            let echo = sparta_drivers::Echo::Range(1.0);
+            let heard =
+                SonarReading { origin: P2::new(7.01, 2.01), heading: std::f64::consts::FRAC_PI_2, echo };
+            shared.scan = Some(Scan { sonar: if now == 0.0 { vec![heard] } else { vec![] }, ir: vec![] });
+            shared.scans_fused += 1;
+            let (status, note) =
+                tick_at(&mut *leaf, &mut bb, &mut shared, Some(&mut robot), 0.25, false, now);
+            assert_eq!(status, Success, "{note:?}");
+            near.push(int_at(&bb, "movers_near"));
+        }
+        near
+    };
+    // The echo is remembered for 4 scans (t = 0 … 0.75); from t = 1.0 nothing is heard.
+    let times = [0.0, 0.25, 0.5, 0.75, 1.0, 2.0, 2.75, 3.0, 4.0];
+    let without = heard_at_0(None, &times);
+    assert!(without[..4].iter().all(|&n| n >= 1), "{without:?}");
+    assert_eq!(without[4..], [0, 0, 0, 0, 0], "no hold by default: {without:?}");
+    // Held 3 s after the last cycle that counted it (t = 0.75): 1 up to t = 3.0, none at 4.0.
+    let held = heard_at_0(Some(3.0), &times);
+    assert_eq!(held[..4], without[..4]);
+    assert_eq!(held[4..], [1, 1, 1, 1, 0], "{held:?}");
+}
+
+#[test]
+fn assess_refuses_a_negative_danger_hold_with_a_note() {
+    let mut shared = assess_world();
+    let mut bench = Bench::new();
+    let mut leaf = bench.leaf("assess", vec![("danger_hold_s", float(-1.0))]);
+    let mut bb = bench.blackboard();
+    let mut robot = MockRobot::new().with_odometry(odometry_at(7.01, 2.01, 0.0));
+    let (status, note) = tick(&mut *leaf, &mut bb, &mut shared, Some(&mut robot), 0.1, false);
+    assert_eq!(status, Failure);
+    assert!(note.unwrap_or_default().contains("danger_hold_s"));
+}
+
+#[test]
 fn assess_fails_with_a_note_without_a_map() {
     let mut bench = Bench::new();
     let mut leaf = bench.leaf("assess", vec![]);

@@ -54,6 +54,15 @@ pub fn specs() -> Vec<LeafSpec> {
                     doc: "how near an unexplained echo counts in `movers_near`",
                 },
                 ParamSpec {
+                    name: "danger_hold_s",
+                    dir: ParamDir::In,
+                    ty: ValueType::Float,
+                    unit: "s",
+                    default: Some(Literal::Float(0.0)),
+                    doc: "how long `movers_near` stays ≥ 1 after the last such echo (someone \
+                          out of the sparse sensing's sight has not gone away)",
+                },
+                ParamSpec {
                     name: "law",
                     dir: ParamDir::In,
                     ty: ValueType::Text,
@@ -72,7 +81,8 @@ pub fn specs() -> Vec<LeafSpec> {
             KeySpec {
                 name: "movers_near",
                 ty: ValueType::Int,
-                doc: "echoes within `danger_radius_m` that nothing known explains (something moved in)",
+                doc: "echoes within `danger_radius_m` that nothing known explains (something moved \
+                      in); 1 while there are none, for `danger_hold_s` after there were",
             },
         ],
         factory: |args: &Args| {
@@ -94,6 +104,8 @@ pub fn specs() -> Vec<LeafSpec> {
                 ],
                 movers_near: args.fixed_key("movers_near")?,
                 danger_radius: args.input("danger_radius_m")?,
+                danger_hold: args.input("danger_hold_s")?,
+                last_danger_s: None,
                 kernel: None,
             }))
         },
@@ -108,6 +120,9 @@ struct Assess {
     keys: [Key; 4],
     movers_near: Key,
     danger_radius: Input,
+    danger_hold: Input,
+    /// Mission time of the last cycle with an unexplained echo within the danger radius.
+    last_danger_s: Option<f64>,
     kernel: Option<WodfKernel>,
 }
 
@@ -116,12 +131,13 @@ impl Leaf for Assess {
         let mask = |i: &Input, ctx: &TickCtx<'_>| {
             i.get(ctx.bb).and_then(Value::as_i64).and_then(|m| u32::try_from(m).ok())
         };
-        let (Some(r_s), Some(sonar_mask), Some(ir_mask)) = (
+        let (Some(r_s), Some(sonar_mask), Some(ir_mask), Some(hold)) = (
             self.radius.f64(ctx.bb).filter(|r| *r > 0.0),
             mask(&self.sonar_mask, ctx),
             mask(&self.ir_mask, ctx),
+            self.danger_hold.f64(ctx.bb).filter(|h| *h >= 0.0),
         ) else {
-            ctx.say("`radius_m` must be > 0 and the masks whole numbers ≥ 0");
+            ctx.say("`radius_m` must be > 0, `danger_hold_s` ≥ 0 and the masks whole numbers ≥ 0");
             return Status::Failure;
         };
         let Some(robot) = ctx.robot() else { return Status::Failure };
@@ -158,7 +174,14 @@ impl Leaf for Assess {
             ctx.bb.set(*k, Value::Float(x));
         }
         let danger = self.danger_radius.f64(ctx.bb).unwrap_or(0.0);
-        let near = ctx.shared.movers().filter(|p| (p - m).norm() <= danger).count();
+        let mut near = ctx.shared.movers().filter(|p| (p - m).norm() <= danger).count();
+        if near > 0 {
+            self.last_danger_s = Some(ctx.now);
+        } else if self.last_danger_s.is_some_and(|t| ctx.now - t < hold) {
+            // Heard a moment ago and not since: with the sparse sensing facing away (the robot
+            // turning), someone walking up from behind is not heard at all.
+            near = 1;
+        }
         ctx.bb.set(self.movers_near, Value::Int(near as i64));
         Status::Success
     }
