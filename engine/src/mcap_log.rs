@@ -9,11 +9,17 @@
 //! - `/world` `foxglove.SceneUpdate`: walls, known and unknown obstacles, landmarks — at the start
 //!   and every 10 s; `/movers` the moving obstacles and `/sensors` the sonar cones (to their
 //!   echo) and IR rays (red when they see something), every cycle;
+//! - `/walkers` `foxglove.SceneUpdate`: the walkers the tree acted on this cycle — where
+//!   `navigate` or `give_way` took each to be and, as an arrow, where its velocity takes it in
+//!   [`WALKER_ARROW_S`] — every cycle (an empty entity when there were none), and `/lanes` the
+//!   lanes the robot remembers ([`sparta_behaviors::nav::lanes`]), each point a short line
+//!   along its axis, once a second: what the robot believes beside `/movers`, the truth;
 //! - `/log` `foxglove.Log`: what leaves said (a failure's reason, a guard's stop);
 //! - `/tree` (JSON): the tick, the root's status and every leaf that ticked, `[path, status]` in
 //!   the order they ticked;
 //! - `/cycle` (JSON): the ANS state (WODF, level, μ, v_max, the speed cap), speed, the three
-//!   poses — what `sparta report` plots.
+//!   poses — what `sparta report` plots — and `walkers`, the walkers of `/walkers` as
+//!   `[x, y, vx, vy]`.
 //!
 //! The world file's text is stored as metadata `sparta.world` so a report can draw the map.
 //! Chunks are zstd-compressed, at most 256 KiB, and closed at least once a wall-clock second and
@@ -36,7 +42,8 @@ use foxglove::{
 };
 use nalgebra::Isometry2;
 use sparta_behaviors::Status;
-use sparta_drivers::geometry::{P2, Shape};
+use sparta_behaviors::nav::lanes;
+use sparta_drivers::geometry::{P2, Shape, V2};
 use sparta_drivers::sim::Sim;
 use sparta_drivers::world::World;
 use sparta_drivers::{Echo, Robot};
@@ -50,6 +57,10 @@ const CHUNK_BYTES: u64 = 256 * 1024;
 /// Seconds of simulated time between two `/map` grids and two `/world` scenes.
 const MAP_EVERY_S: f64 = 1.0;
 const WORLD_EVERY_S: f64 = 10.0;
+/// How far ahead a walker's arrow on `/walkers` reaches along its velocity, seconds.
+pub const WALKER_ARROW_S: f64 = 2.0;
+/// Radius of a walker's marker on `/walkers`, metres (a person's).
+const WALKER_MARK_M: f64 = 0.25;
 
 /// An open mission log: an MCAP file, the Foxglove app live, or both.
 pub struct MissionLog {
@@ -62,6 +73,8 @@ pub struct MissionLog {
     map: Channel<Grid>,
     world_scene: Channel<SceneUpdate>,
     movers: Channel<SceneUpdate>,
+    walkers: Channel<SceneUpdate>,
+    lanes: Channel<SceneUpdate>,
     sensors: Channel<SceneUpdate>,
     log: Channel<Log>,
     tree: Arc<foxglove::RawChannel>,
@@ -129,6 +142,8 @@ impl MissionLog {
             map: ChannelBuilder::new("/map").context(&ctx).build(),
             world_scene: ChannelBuilder::new("/world").context(&ctx).build(),
             movers: ChannelBuilder::new("/movers").context(&ctx).build(),
+            walkers: ChannelBuilder::new("/walkers").context(&ctx).build(),
+            lanes: ChannelBuilder::new("/lanes").context(&ctx).build(),
             sensors: ChannelBuilder::new("/sensors").context(&ctx).build(),
             log: ChannelBuilder::new("/log").context(&ctx).build(),
             tree: json("/tree", "sparta.TreeTick")?,
@@ -162,6 +177,8 @@ impl MissionLog {
             self.next_world_s = t + WORLD_EVERY_S;
         }
         self.movers.log_with_meta(&movers_scene(sim.world(), t, stamp), meta());
+        let walkers = &mission.shared().walkers_seen;
+        self.walkers.log_with_meta(&walkers_scene(walkers, stamp), meta());
         if let Some(scan) = &mission.shared().scan {
             self.sensors.log_with_meta(&sensors_scene(scan, sim.profile().sonar.max_range_m, stamp), meta());
         }
@@ -169,6 +186,7 @@ impl MissionLog {
             && let Some(builder) = &mission.shared().map
         {
             self.map.log_with_meta(&grid(&builder.map(), stamp), meta());
+            self.lanes.log_with_meta(&lanes_scene(&mission.shared().lanes, stamp), meta());
             self.next_map_s = t + MAP_EVERY_S;
         }
         let program = mission.program();
@@ -218,6 +236,7 @@ impl MissionLog {
             "estimated_pose": xyh(&believed),
             "odometry_pose": xyh(&odometry),
             "contacts": sim.stats().collisions,
+            "walkers": walkers.iter().map(|(p, v)| [p.x, p.y, v.x, v.y]).collect::<Vec<_>>(),
         });
         self.cycle.log_with_meta(cycle.to_string().as_bytes(), meta());
         self.cycles += 1;
@@ -383,6 +402,44 @@ fn movers_scene(world: &World, t: f64, stamp: Option<Timestamp>) -> SceneUpdate 
     SceneUpdate { deletions: vec![], entities: vec![e] }
 }
 
+/// The walkers the tree acted on (position, velocity): a person-sized marker at each and an
+/// arrow to where its velocity takes it in [`WALKER_ARROW_S`].
+fn walkers_scene(walkers: &[(P2, V2)], stamp: Option<Timestamp>) -> SceneUpdate {
+    let mut e = entity("walkers", stamp);
+    for &(at, v) in walkers {
+        e.cylinders.push(CylinderPrimitive {
+            pose: pose2(at.x, at.y, 0.05, 0.0),
+            size: Some(Vector3 { x: 2.0 * WALKER_MARK_M, y: 2.0 * WALKER_MARK_M, z: 0.1 }),
+            bottom_scale: 1.0,
+            top_scale: 1.0,
+            color: color(1.0, 0.5, 0.0, 0.7),
+        });
+        let ahead = at + v * WALKER_ARROW_S;
+        e.lines.push(line(
+            line_primitive::Type::LineStrip,
+            vec![point(at, 0.1), point(ahead, 0.1)],
+            0.04,
+            color(1.0, 0.5, 0.0, 1.0),
+        ));
+    }
+    SceneUpdate { deletions: vec![], entities: vec![e] }
+}
+
+/// The lanes remembered: each point a line [`lanes::SPACING_M`] long along its axis.
+fn lanes_scene(lanes: &lanes::Lanes, stamp: Option<Timestamp>) -> SceneUpdate {
+    let mut e = entity("lanes", stamp);
+    let half = 0.5 * lanes::SPACING_M;
+    let points = lanes
+        .points
+        .iter()
+        .flat_map(|l| [point(l.at - l.axis * half, 0.02), point(l.at + l.axis * half, 0.02)])
+        .collect::<Vec<_>>();
+    if !points.is_empty() {
+        e.lines.push(line(line_primitive::Type::LineList, points, 0.06, color(0.9, 0.75, 0.0, 0.8)));
+    }
+    SceneUpdate { deletions: vec![], entities: vec![e] }
+}
+
 fn sensors_scene(
     scan: &sparta_behaviors::fusion::Scan,
     max_range: f64,
@@ -399,14 +456,14 @@ fn sensors_scene(
         let fan: Vec<Point3> = std::iter::once(point(r.origin, 0.3))
             .chain((0..=6).map(|k| {
                 let a = r.heading - half + 2.0 * half * f64::from(k) / 6.0;
-                point(r.origin + sparta_drivers::geometry::V2::new(a.cos(), a.sin()) * d, 0.3)
+                point(r.origin + V2::new(a.cos(), a.sin()) * d, 0.3)
             }))
             .collect();
         sonar.lines.push(line(line_primitive::Type::LineLoop, fan, 0.02, c));
     }
     let mut ir = entity("infrared", stamp);
     for r in &scan.ir {
-        let end = r.origin + sparta_drivers::geometry::V2::new(r.heading.cos(), r.heading.sin()) * 0.5;
+        let end = r.origin + V2::new(r.heading.cos(), r.heading.sin()) * 0.5;
         let c = if r.seen { color(0.84, 0.15, 0.16, 1.0) } else { color(0.85, 0.6, 0.6, 0.5) };
         ir.lines.push(line(
             line_primitive::Type::LineStrip,
@@ -479,6 +536,32 @@ mod tests {
             let axis = rotate(&yaw_pitch(yaw, std::f64::consts::FRAC_PI_2), V3::z());
             assert!((axis - want).norm() < 1e-12, "yaw {yaw}: {axis}");
         }
+    }
+
+    #[test]
+    fn a_walker_is_a_marker_and_an_arrow_to_where_it_walks_in_two_seconds() {
+        let update = walkers_scene(&[(P2::new(1.0, 2.0), V2::new(0.5, -0.25))], None);
+        let e = &update.entities[0];
+        let at = e.cylinders[0].pose.as_ref().unwrap().position.as_ref().unwrap();
+        assert_eq!((at.x, at.y), (1.0, 2.0));
+        let arrow = &e.lines[0].points;
+        assert_eq!((arrow[0].x, arrow[0].y, arrow[1].x, arrow[1].y), (1.0, 2.0, 2.0, 1.5));
+        // No walkers: the entity stays, empty, so that the last cycle's markers go.
+        let none = walkers_scene(&[], None);
+        assert_eq!(none.entities.len(), 1);
+        assert!(none.entities[0].cylinders.is_empty() && none.entities[0].lines.is_empty());
+    }
+
+    #[test]
+    fn a_lane_point_is_a_segment_along_its_axis() {
+        let lanes = lanes::Lanes {
+            points: vec![lanes::LanePoint { at: P2::new(3.0, 4.0), axis: V2::new(0.0, 1.0) }],
+        };
+        let update = lanes_scene(&lanes, None);
+        let ends = &update.entities[0].lines[0].points;
+        let half = 0.5 * lanes::SPACING_M;
+        assert_eq!((ends[0].x, ends[0].y, ends[1].x, ends[1].y), (3.0, 4.0 - half, 3.0, 4.0 + half));
+        assert!(lanes_scene(&lanes::Lanes::default(), None).entities[0].lines.is_empty());
     }
 
     #[test]

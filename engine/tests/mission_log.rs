@@ -65,6 +65,8 @@ fn the_log_has_foxglove_channels_and_a_message_per_cycle() {
         ("/world", "foxglove.SceneUpdate", "protobuf"),
         ("/movers", "foxglove.SceneUpdate", "protobuf"),
         ("/sensors", "foxglove.SceneUpdate", "protobuf"),
+        ("/walkers", "foxglove.SceneUpdate", "protobuf"),
+        ("/lanes", "foxglove.SceneUpdate", "protobuf"),
         ("/log", "foxglove.Log", "protobuf"),
         ("/tree", "sparta.TreeTick", "json"),
         ("/cycle", "sparta.Cycle", "json"),
@@ -81,6 +83,8 @@ fn the_log_has_foxglove_channels_and_a_message_per_cycle() {
     assert_eq!(ch["/tf"].3, 3 * cycles, "true, estimated and odometry poses");
     // Once a simulated second, from the first fused scan.
     assert!((ch["/map"].3 as f64 - sim_s).abs() <= 2.0, "{} maps in {sim_s} s", ch["/map"].3);
+    assert_eq!(ch["/walkers"].3, cycles, "the walkers acted on, every cycle");
+    assert_eq!(ch["/lanes"].3, ch["/map"].3, "the lanes remembered, with the map");
     assert!(ch["/world"].3 >= 1 && ch["/log"].3 >= 1);
     // The last cycle's JSON is the run's end.
     let last = mcap::MessageStream::new(&bytes)
@@ -119,6 +123,59 @@ with open(sys.argv[1], "rb") as f:
             eprintln!("skipping the Python reader check (pip install mcap to run it): {why}");
         }
     }
+}
+
+/// The centres of the cylinders of a `foxglove.SceneUpdate`'s entities.
+fn cylinder_centres(data: &[u8]) -> Vec<(f64, f64)> {
+    use foxglove::Decode;
+    let update = foxglove::schemas::SceneUpdate::decode(data).expect("a SceneUpdate");
+    update
+        .entities
+        .iter()
+        .flat_map(|e| &e.cylinders)
+        .map(|c| {
+            let p = c.pose.as_ref().and_then(|p| p.position.as_ref()).expect("a cylinder's position");
+            (p.x, p.y)
+        })
+        .collect()
+}
+
+#[test]
+fn the_log_has_the_walkers_the_robot_acted_on_beside_where_the_people_were() {
+    // The cluttered hall's crossing person is heard from about 17 s on.
+    let tmp = TempDir::new("log-walkers");
+    let (log, _) = logged_run(&tmp, "worlds/cluttered_hall.yaml", "20");
+    let bytes = std::fs::read(&log).unwrap();
+    // Per log time: the /cycle walkers, the /walkers markers, the true movers.
+    type Points = Vec<(f64, f64)>;
+    let mut at: BTreeMap<u64, (Option<Points>, Option<Points>, Points)> = BTreeMap::new();
+    for m in mcap::MessageStream::new(&bytes).unwrap().filter_map(Result::ok) {
+        let e = at.entry(m.log_time).or_default();
+        match m.channel.topic.as_str() {
+            "/cycle" => {
+                let v: Value = serde_json::from_slice(&m.data).unwrap();
+                let w = v["walkers"].as_array().expect("`walkers` in every cycle");
+                e.0 = Some(w.iter().map(|w| (w[0].as_f64().unwrap(), w[1].as_f64().unwrap())).collect());
+            }
+            "/walkers" => e.1 = Some(cylinder_centres(&m.data)),
+            "/movers" => e.2 = cylinder_centres(&m.data),
+            _ => {}
+        }
+    }
+    let mut with_walkers = 0;
+    for (t, (cycle, markers, truth)) in &at {
+        let (Some(cycle), Some(markers)) = (cycle, markers) else { continue };
+        // (serde_json reads floats to within an ulp or so.)
+        let same = cycle.len() == markers.len()
+            && cycle.iter().zip(markers).all(|(a, b)| (a.0 - b.0).abs() < 1e-9 && (a.1 - b.1).abs() < 1e-9);
+        assert!(same, "at {t} ns: /cycle has walkers {cycle:?}, /walkers {markers:?}");
+        for &(x, y) in cycle {
+            let off = truth.iter().map(|m| (m.0 - x).hypot(m.1 - y)).fold(f64::INFINITY, f64::min);
+            assert!(off <= 1.0, "at {t} ns a walker at ({x:.2}, {y:.2}) is {off:.2} m from every person");
+        }
+        with_walkers += usize::from(!cycle.is_empty());
+    }
+    assert!(with_walkers >= 5, "walkers in {with_walkers} cycles");
 }
 
 #[test]
