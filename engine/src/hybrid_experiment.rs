@@ -24,6 +24,7 @@ use crate::experiment::{Failure, Sample, aligned, fixed, median, run_traced};
 use crate::plot::{err, map_chart, xy};
 use crate::sim_run::{RunOptions, RunReport, WalkerPhase};
 use crate::tree::Program;
+use crate::walker_tracking;
 
 /// Which runs to make.
 #[derive(Debug, Clone)]
@@ -117,6 +118,10 @@ pub struct Summary {
     pub max_final_position_error_m: Option<f64>,
     pub median_final_heading_error_deg: Option<f64>,
     pub max_final_heading_error_deg: Option<f64>,
+    /// The runs whose first contact was with a moving obstacle, by how the robot had seen it
+    /// ([`walker_tracking::ContactSighting::class`]): `not_tracked`, `seen_late`,
+    /// `heading_wrong`, `seen_well`.
+    pub walker_contacts: BTreeMap<&'static str, usize>,
     pub failures: Vec<Failure>,
 }
 
@@ -158,8 +163,38 @@ pub fn summarize(trials: &[Trial]) -> Summary {
         max_final_position_error_m: worst(values(position)),
         median_final_heading_error_deg: median(values(heading)),
         max_final_heading_error_deg: worst(values(heading)),
+        walker_contacts: walker_contacts(&reports),
         failures: Failure::of_runs(reports.iter().copied()),
     }
+}
+
+/// How many of `reports` first touched a moving obstacle, by sighting class (every class listed).
+fn walker_contacts(reports: &[&RunReport]) -> BTreeMap<&'static str, usize> {
+    let mut out: BTreeMap<&'static str, usize> =
+        walker_tracking::ContactSighting::CLASSES.iter().map(|&c| (c, 0)).collect();
+    for s in reports.iter().filter_map(|r| r.first_contact.as_ref()?.sighting) {
+        *out.entry(s.class()).or_default() += 1;
+    }
+    out
+}
+
+/// One line on how the robot had seen the walkers that touched it, when any did: how many were
+/// not tracked, seen late, tracked heading the wrong way, or seen well.
+pub fn walker_contacts_text(s: &Summary) -> Option<String> {
+    let n: usize = s.walker_contacts.values().sum();
+    let count = |c: &str| s.walker_contacts.get(c).copied().unwrap_or(0);
+    (n > 0).then(|| {
+        format!(
+            "first contacts with walkers: {n} — not tracked {}, tracked under {} s {}, heading over {}° off {}, \
+             seen well {}",
+            count("not_tracked"),
+            walker_tracking::LATE_S,
+            count("seen_late"),
+            walker_tracking::WRONG_DEG,
+            count("heading_wrong"),
+            count("seen_well"),
+        )
+    })
 }
 
 /// The per-run rows of the JSON.

@@ -1522,6 +1522,9 @@ fn experiment_hybrid(a: &HybridArgs) -> ExitCode {
         wall.elapsed().as_secs_f64()
     );
     err!("{}", hybrid::table(&loaded.world.name, &summary));
+    if let Some(line) = hybrid::walker_contacts_text(&summary) {
+        err!("{line}");
+    }
     if let Some(failed) = experiment::failed_runs_text(summary.failures.iter().map(|f| ("hybrid", f))) {
         err!("\nruns that did not succeed:\n{failed}");
     }

@@ -106,16 +106,27 @@ pub struct ContactReport {
     pub with: &'static str,
     /// Its index in that list (none for the wall).
     pub index: Option<usize>,
+    /// For a moving obstacle: whether the tree was acting on it as a walker, since when, and
+    /// how far off its heading was ([`walker_tracking::Sightings`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sighting: Option<walker_tracking::ContactSighting>,
 }
 
 impl ContactReport {
-    fn from_contact(c: &sparta_drivers::sim::Contact) -> Self {
+    fn from_contact(c: &sparta_drivers::sim::Contact, sightings: &walker_tracking::Sightings) -> Self {
+        let with = c.with.list();
+        let index = c.with.index();
+        let sighting = match (with, index) {
+            ("moving", Some(k)) => Some(sightings.at_contact(k, c.time_s)),
+            _ => None,
+        };
         Self {
             time_s: c.time_s,
             position: [c.position.x, c.position.y],
             robot_speed_mps: c.robot_speed_mps,
-            with: c.with.list(),
-            index: c.with.index(),
+            with,
+            index,
+            sighting,
         }
     }
 }
@@ -130,7 +141,18 @@ impl std::fmt::Display for ContactReport {
             f,
             "touched {what} at {:.1} s, robot at ({:.2}, {:.2}) going {:.2} m/s",
             self.time_s, self.position[0], self.position[1], self.robot_speed_mps
-        )
+        )?;
+        match self.sighting {
+            Some(walker_tracking::ContactSighting { tracked_for_s: Some(s), heading_error_deg, .. }) => {
+                write!(f, "; tracked for {s:.1} s")?;
+                match heading_error_deg {
+                    Some(e) => write!(f, ", heading {e:.0}° off"),
+                    None => Ok(()),
+                }
+            }
+            Some(_) => write!(f, "; not tracked"),
+            None => Ok(()),
+        }
     }
 }
 
@@ -226,16 +248,24 @@ pub fn run(
     let mut dt = 0.0;
     let mut max_pose_error_m: f64 = 0.0;
     let mut heading_errors = Vec::new();
+    // How the robot saw each moving obstacle, as it was when the first contact happened.
+    let mut sightings = walker_tracking::Sightings::default();
+    let mut sightings_at_contact = None;
     let status = loop {
         let now = sim.time();
         publish(&mut mission, &mut sim, now, dt);
         mission.shared_mut().walkers_seen.clear();
         let status = mission.tick_on(dt, Some(&mut sim));
         max_pose_error_m = max_pose_error_m.max(pose_error(&mission, &sim));
+        // The first contact happened while the last cycle's command was driven.
+        if sightings_at_contact.is_none() && sim.stats().first_contact.is_some() {
+            sightings_at_contact = Some(sightings.clone());
+        }
         let seen = &mission.shared().walkers_seen;
-        if !seen.is_empty() {
+        if !sim.world().moving_obstacles.is_empty() {
             let truth = walker_tracking::true_walkers(&sim.world().moving_obstacles, now);
             heading_errors.extend(walker_tracking::heading_errors(seen, &truth));
+            sightings.update(now, seen, &truth);
         }
         on_tick(&mission, &sim);
         if status.is_done() {
@@ -286,7 +316,10 @@ pub fn run(
         top_speed_mps: stats.top_speed_mps,
         collisions: stats.collisions,
         min_clearance_m: stats.min_clearance_m,
-        first_contact: stats.first_contact.as_ref().map(ContactReport::from_contact),
+        first_contact: stats
+            .first_contact
+            .as_ref()
+            .map(|c| ContactReport::from_contact(c, sightings_at_contact.as_ref().unwrap_or(&sightings))),
         walker_heading_error: walker_tracking::HeadingErrors::of(heading_errors),
         lanes: walker_tracking::lane_accuracy(&mission.shared().lanes.points, &sim.world().moving_obstacles),
         final_position_error_m: pos_err,
@@ -335,7 +368,7 @@ fn pose_error(mission: &Mission, sim: &Sim) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use sparta_drivers::geometry::P2;
+    use sparta_drivers::geometry::{P2, V2};
     use sparta_drivers::sim::{Contact, Touched};
 
     #[test]
@@ -346,14 +379,24 @@ mod tests {
             robot_speed_mps: 0.27,
             with: Touched::Moving(0),
         };
-        let r = ContactReport::from_contact(&c);
+        let unseen = walker_tracking::Sightings::default();
+        let r = ContactReport::from_contact(&c, &unseen);
         assert_eq!((r.with, r.index), ("moving", Some(0)));
         assert_eq!(
             r.to_string(),
-            "touched moving obstacle 0 at 26.4 s, robot at (10.34, 5.56) going 0.27 m/s"
+            "touched moving obstacle 0 at 26.4 s, robot at (10.34, 5.56) going 0.27 m/s; not tracked"
         );
-        let wall = ContactReport::from_contact(&Contact { with: Touched::Wall, ..c });
-        assert_eq!((wall.with, wall.index), ("wall", None));
+        // Tracked from 24.0 s, 0.3 m off, heading 30° off.
+        let mut seen = walker_tracking::Sightings::default();
+        let (q, u) = (P2::new(10.0, 6.0), V2::new(0.0, -0.4));
+        let v = V2::new(0.2, -0.2 * 3f64.sqrt());
+        for t in [24.0, 25.0, 26.0] {
+            seen.update(t, &[(q + V2::new(0.3, 0.0), v)], &[(q, u)]);
+        }
+        let r = ContactReport::from_contact(&c, &seen);
+        assert!(r.to_string().ends_with("; tracked for 2.4 s, heading 30° off"), "{r}");
+        let wall = ContactReport::from_contact(&Contact { with: Touched::Wall, ..c }, &seen);
+        assert_eq!((wall.with, wall.index, wall.sighting), ("wall", None, None));
         assert!(wall.to_string().starts_with("touched wall at 26.4 s"), "{wall}");
     }
 }

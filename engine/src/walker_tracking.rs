@@ -113,9 +113,164 @@ pub fn lane_accuracy(lanes: &[LanePoint], movers: &[MovingObstacle]) -> Option<L
     Some(LaneAccuracy { points: lanes.len(), on_walked_path_share: on as f64 / lanes.len() as f64 })
 }
 
+/// A moving obstacle unpaired with any walker for longer than this has gone from the robot's
+/// sight: its next sighting starts afresh, seconds (about four SID cycles).
+pub const SIGHTING_GAP_S: f64 = 1.0;
+/// A walker tracked for less than this before it touched the robot was seen late, seconds.
+pub const LATE_S: f64 = 1.5;
+
+/// How the robot saw the moving obstacle it touched, in the run summary's contact.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ContactSighting {
+    /// Whether a walker the tree acted on was paired with it (within [`MATCH_M`]) in the last
+    /// [`SIGHTING_GAP_S`] before the contact.
+    pub tracked: bool,
+    /// For how long before the contact it had been, without a gap longer than
+    /// [`SIGHTING_GAP_S`], seconds; `None` when not tracked.
+    pub tracked_for_s: Option<f64>,
+    /// How far off its true heading the walker's was, at worst, over the cycles of the last
+    /// [`LATE_S`] before the contact that both moved (what the guard's last decisions went by),
+    /// degrees; `None` when not tracked or not compared then.
+    pub heading_error_deg: Option<f64>,
+}
+
+impl ContactSighting {
+    /// `not_tracked`, `seen_late` (tracked less than [`LATE_S`]), `heading_wrong` (more than
+    /// [`WRONG_DEG`] off) or `seen_well`: what a contact with a walker says about the tracking.
+    pub const CLASSES: [&'static str; 4] = ["not_tracked", "seen_late", "heading_wrong", "seen_well"];
+
+    /// The class of [`ContactSighting::CLASSES`] this sighting is in.
+    pub fn class(&self) -> &'static str {
+        match (self.tracked_for_s, self.heading_error_deg) {
+            (None, _) => "not_tracked",
+            (Some(s), _) if s < LATE_S => "seen_late",
+            (_, Some(e)) if e > WRONG_DEG => "heading_wrong",
+            _ => "seen_well",
+        }
+    }
+}
+
+/// Per moving obstacle, every cycle: when a walker the tree acted on was last paired with it,
+/// since when without a gap, and that walker's heading error ([`Sightings::at_contact`]).
+#[derive(Debug, Clone, Default)]
+pub struct Sightings {
+    movers: Vec<Option<Sighting>>,
+}
+
+#[derive(Debug, Clone)]
+struct Sighting {
+    since: f64,
+    last: f64,
+    /// (time, heading error in degrees) over the last [`LATE_S`].
+    errors: Vec<(f64, f64)>,
+}
+
+impl Sightings {
+    /// Take one cycle at time `t`: the walkers `seen` and the moving obstacles' `truth`
+    /// ([`true_walkers`]). Each obstacle is paired with the nearest walker within [`MATCH_M`].
+    pub fn update(&mut self, t: f64, seen: &[(P2, V2)], truth: &[(P2, V2)]) {
+        self.movers.resize(truth.len(), None);
+        for (k, &(q, u)) in truth.iter().enumerate() {
+            let Some(&(_, v)) = seen
+                .iter()
+                .map(|w| (w, (w.0 - q).norm()))
+                .filter(|(_, d)| *d <= MATCH_M)
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .map(|(w, _)| w)
+            else {
+                continue;
+            };
+            let error = heading_errors(&[(q, v)], &[(q, u)]).first().copied();
+            let slot = &mut self.movers[k];
+            match slot {
+                Some(s) if t - s.last <= SIGHTING_GAP_S => s.last = t,
+                _ => *slot = Some(Sighting { since: t, last: t, errors: Vec::new() }),
+            }
+            if let Some(s) = slot {
+                s.errors.retain(|(at, _)| t - at <= LATE_S);
+                s.errors.extend(error.map(|e| (t, e)));
+            }
+        }
+    }
+
+    /// How moving obstacle `index` had been seen when it touched the robot at time `t`.
+    pub fn at_contact(&self, index: usize, t: f64) -> ContactSighting {
+        match self.movers.get(index).and_then(Option::as_ref).filter(|s| t - s.last <= SIGHTING_GAP_S) {
+            Some(s) => ContactSighting {
+                tracked: true,
+                tracked_for_s: Some((t - s.since).max(0.0)),
+                heading_error_deg: s
+                    .errors
+                    .iter()
+                    .filter(|(at, _)| t - at <= LATE_S)
+                    .map(|e| e.1)
+                    .max_by(f64::total_cmp),
+            },
+            None => ContactSighting { tracked: false, tracked_for_s: None, heading_error_deg: None },
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_contact_says_since_when_the_walker_was_tracked_and_how_far_off_its_heading_was() {
+        let mut s = Sightings::default();
+        // A person walking east along y = 0 at 0.5 m/s; the robot tracks them from 1.0 s
+        // heading 90° off, then from 2.0 s straight (0.1 m behind on the near side): the last
+        // 1.5 s before a contact at 3.6 s are all straight.
+        for k in 0..=12 {
+            let t = 0.25 * k as f64;
+            let truth = [(P2::new(0.5 * t, 0.0), V2::new(0.5, 0.0))];
+            let v = if t < 2.0 { V2::new(0.0, 0.4) } else { V2::new(0.45, 0.0) };
+            let seen: Vec<(P2, V2)> =
+                (t >= 1.0).then(|| (P2::new(0.5 * t - 0.1, 0.0), v)).into_iter().collect();
+            s.update(t, &seen, &truth);
+        }
+        let c = s.at_contact(0, 3.6);
+        assert!(c.tracked);
+        assert!((c.tracked_for_s.unwrap() - 2.6).abs() < 1e-9, "{c:?}");
+        assert!(c.heading_error_deg.unwrap() < 1e-9, "{c:?}");
+        assert_eq!(c.class(), "seen_well");
+        // At 3.1 s the last 1.5 s hold the 90° heading of 1.75 s: the worst is what counts.
+        let c = s.at_contact(0, 3.1);
+        assert!((c.heading_error_deg.unwrap() - 90.0).abs() < 1e-9, "{c:?}");
+        assert_eq!(c.class(), "heading_wrong");
+        // Nothing paired for longer than the gap: not tracked at the contact.
+        let gone = s.at_contact(0, 3.0 + SIGHTING_GAP_S + 0.01);
+        assert!(gone.heading_error_deg.is_none());
+        assert_eq!((gone.tracked, gone.tracked_for_s, gone.class()), (false, None, "not_tracked"));
+        // An obstacle never paired (index beyond the list) is not tracked either.
+        assert!(!s.at_contact(3, 1.0).tracked);
+    }
+
+    #[test]
+    fn a_sighting_after_a_gap_starts_afresh_and_an_unmeasured_heading_is_not_compared() {
+        let mut s = Sightings::default();
+        let truth = |t: f64| [(P2::new(0.0, 0.4 * t), V2::new(0.0, 0.4))];
+        // Seen at 0.0–0.5 s, then unseen for 1.5 s, then from 2.0 s heading 60° off, then
+        // standing still in the estimate (no heading to compare) at 2.5 s.
+        for (t, v) in [(0.0, Some(0.0)), (0.25, Some(0.0)), (0.5, Some(0.0)), (2.0, Some(60.0)), (2.5, None)]
+        {
+            let seen = match v {
+                Some(deg) => {
+                    let a = (90.0f64 - deg).to_radians();
+                    vec![(truth(t)[0].0, V2::new(a.cos(), a.sin()) * 0.4)]
+                }
+                None => vec![(truth(t)[0].0, V2::zeros())],
+            };
+            s.update(t, &seen, &truth(t));
+        }
+        let c = s.at_contact(0, 2.75);
+        assert!((c.tracked_for_s.unwrap() - 0.75).abs() < 1e-9, "{c:?}");
+        assert!((c.heading_error_deg.unwrap() - 60.0).abs() < 1e-9, "{c:?}");
+        assert_eq!(c.class(), "seen_late");
+        let later =
+            ContactSighting { tracked: true, tracked_for_s: Some(2.0), heading_error_deg: Some(60.0) };
+        assert_eq!(later.class(), "heading_wrong");
+    }
 
     #[test]
     fn a_walker_is_compared_with_the_nearest_moving_obstacle_only() {

@@ -35,6 +35,19 @@ fn one_seed_on_the_l_corridor_docks_via_l1_and_draws_fig_6_1() {
     // 1 of 1: Wilson's 95 % interval for the true success rate is 20.7–100 %.
     let ci: Vec<f64> = s["success_ci95"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
     assert!((ci[0] - 0.2065).abs() < 5e-4 && ci[1] == 1.0, "{s}");
+    // No walker touched the robot: every class of how it had seen one, at 0.
+    let classes: Vec<(&str, u64)> = s["walker_contacts"]
+        .as_object()
+        .unwrap()
+        .iter()
+        .map(|(k, n)| (k.as_str(), n.as_u64().unwrap()))
+        .collect();
+    assert_eq!(
+        classes,
+        [("heading_wrong", 0), ("not_tracked", 0), ("seen_late", 0), ("seen_well", 0)],
+        "{s}"
+    );
+    assert!(!err.contains("first contacts with walkers"), "{err}");
     let run = &v["runs"][0];
     assert_eq!(run["seed"], 1);
     assert!(run["calibrations"].as_u64().unwrap() >= 4, "L1, then L2 near its axis and at the dock: {run}");
