@@ -156,6 +156,33 @@ pub(crate) mod tests {
     }
 
     #[test]
+    fn a_box_corner_met_at_45_degrees_returns_no_echo_and_the_infrared_sees_it() {
+        // A 0.6 m box whose corner (1, 0) points at the sensor along the beam's axis: every
+        // ray of the ±12.5° beam meets a face whose normal is 45° ± 12.5° off it, each beyond
+        // the 40° incidence limit on one side or the other (`print_shop` seed 53: an unmapped
+        // trolley met so at 0.83 m/s on the three front sonars, README).
+        let s = sonar();
+        let box_at = |c: P2| {
+            let r = std::f64::consts::FRAC_1_SQRT_2;
+            let v = [V2::new(0.0, 0.0), V2::new(r, -r), V2::new(2.0 * r, 0.0), V2::new(r, r)];
+            Shape::Polygon(Polygon { vertices: v.iter().map(|d| c + d * 0.6).collect() })
+        };
+        let o = P2::origin();
+        for d in [0.3, 0.6, 1.0, 2.0] {
+            let scene = room((-10.0, -10.0), (10.0, 10.0), vec![box_at(P2::new(d, 0.0))]);
+            assert_eq!(exact(&scene, o, 0.0, &s), Echo::None, "corner {d} m ahead");
+            // The diffuse infrared (no incidence limit) sees it within its range.
+            let ir = Profile::sparta().ir;
+            assert_eq!(crate::sim::infrared::ir_detect(&scene, o, 0.0, &ir), d <= ir.range_m, "{d} m");
+        }
+        // Square on to the sensor, the same box returns its face's range.
+        let face = Shape::Polygon(Polygon {
+            vertices: vec![P2::new(1.0, -0.3), P2::new(1.6, -0.3), P2::new(1.6, 0.3), P2::new(1.0, 0.3)],
+        });
+        assert_range(exact(&room((-10.0, -10.0), (10.0, 10.0), vec![face]), o, 0.0, &s), 1.0);
+    }
+
+    #[test]
     fn beam_offsets_cover_the_axis_whole_degrees_and_both_edges() {
         let o = beam_offsets(12.5_f64.to_radians(), BEAM_RAY_STEP);
         assert_eq!(o.len(), 1 + 2 * 12 + 2);
