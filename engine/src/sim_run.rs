@@ -248,24 +248,22 @@ pub fn run(
     let mut dt = 0.0;
     let mut max_pose_error_m: f64 = 0.0;
     let mut heading_errors = Vec::new();
-    // How the robot saw each moving obstacle, as it was when the first contact happened.
+    // How the robot saw each moving obstacle, up to the first contact (no further: the contact
+    // happens while the last cycle's command is driven, so the cycles after it do not count).
     let mut sightings = walker_tracking::Sightings::default();
-    let mut sightings_at_contact = None;
     let status = loop {
         let now = sim.time();
         publish(&mut mission, &mut sim, now, dt);
         mission.shared_mut().walkers_seen.clear();
         let status = mission.tick_on(dt, Some(&mut sim));
         max_pose_error_m = max_pose_error_m.max(pose_error(&mission, &sim));
-        // The first contact happened while the last cycle's command was driven.
-        if sightings_at_contact.is_none() && sim.stats().first_contact.is_some() {
-            sightings_at_contact = Some(sightings.clone());
-        }
         let seen = &mission.shared().walkers_seen;
-        if !sim.world().moving_obstacles.is_empty() {
+        if !seen.is_empty() {
             let truth = walker_tracking::true_walkers(&sim.world().moving_obstacles, now);
             heading_errors.extend(walker_tracking::heading_errors(seen, &truth));
-            sightings.update(now, seen, &truth);
+            if sim.stats().first_contact.is_none() {
+                sightings.update(now, seen, &truth);
+            }
         }
         on_tick(&mission, &sim);
         if status.is_done() {
@@ -316,10 +314,7 @@ pub fn run(
         top_speed_mps: stats.top_speed_mps,
         collisions: stats.collisions,
         min_clearance_m: stats.min_clearance_m,
-        first_contact: stats
-            .first_contact
-            .as_ref()
-            .map(|c| ContactReport::from_contact(c, sightings_at_contact.as_ref().unwrap_or(&sightings))),
+        first_contact: stats.first_contact.as_ref().map(|c| ContactReport::from_contact(c, &sightings)),
         walker_heading_error: walker_tracking::HeadingErrors::of(heading_errors),
         lanes: walker_tracking::lane_accuracy(&mission.shared().lanes.points, &sim.world().moving_obstacles),
         final_position_error_m: pos_err,

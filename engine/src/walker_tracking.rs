@@ -44,16 +44,22 @@ pub fn true_walkers(movers: &[MovingObstacle], t: f64) -> Vec<(P2, V2)> {
 /// velocities, degrees (0 to 180).
 pub fn heading_errors(seen: &[(P2, V2)], truth: &[(P2, V2)]) -> Vec<f64> {
     seen.iter()
-        .filter(|(_, v)| v.norm() > MOVING_MPS)
-        .filter_map(|(p, v)| {
+        .filter_map(|&(p, v)| {
             let (_, u) = truth
                 .iter()
                 .map(|(q, u)| ((q - p).norm(), u))
                 .filter(|(d, _)| *d <= MATCH_M)
                 .min_by(|a, b| a.0.total_cmp(&b.0))?;
-            (u.norm() > MOVING_MPS).then(|| (v.x * u.y - v.y * u.x).abs().atan2(v.dot(u)).to_degrees())
+            heading_error(v, *u)
         })
         .collect()
+}
+
+/// The angle between velocity `v` and true velocity `u`, degrees (0 to 180), when both move
+/// faster than [`MOVING_MPS`].
+fn heading_error(v: V2, u: V2) -> Option<f64> {
+    (v.norm() > MOVING_MPS && u.norm() > MOVING_MPS)
+        .then(|| (v.x * u.y - v.y * u.x).abs().atan2(v.dot(&u)).to_degrees())
 }
 
 /// The heading errors of a run, over every cycle and walker ([`heading_errors`]).
@@ -180,7 +186,7 @@ impl Sightings {
             else {
                 continue;
             };
-            let error = heading_errors(&[(q, v)], &[(q, u)]).first().copied();
+            let error = heading_error(v, u);
             let slot = &mut self.movers[k];
             match slot {
                 Some(s) if t - s.last <= SIGHTING_GAP_S => s.last = t,
